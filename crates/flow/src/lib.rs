@@ -13,5 +13,6 @@ pub mod grid;
 pub mod multigrid;
 pub mod ns;
 pub mod plic;
+pub mod tension;
 pub mod vof;
 pub mod vtk;

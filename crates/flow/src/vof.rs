@@ -79,6 +79,70 @@ impl Vof {
         c
     }
 
+    /// Fractions of a region given by its chord along the last axis (y in 2-D, z in
+    /// 3-D): `chord(x)` (x the transverse coordinates) returns the interval (lo, hi)
+    /// inside the region on the line through x, or None. The chord length inside each
+    /// cell is integrated with an m-point (m^2 in 3-D) midpoint rule over the cell's
+    /// transverse extent, which is exact for regions convex along the axis up to the
+    /// quadrature error (~1e-7 at m = 1000 in 2-D). Use it where fractions must be
+    /// accurate, e.g. the initial circles and spheres whose curvature is measured.
+    pub fn fill_chords(
+        grid: &Grid,
+        m: usize,
+        chord: &dyn Fn([f64; 2]) -> Option<(f64, f64)>,
+    ) -> Vec<f64> {
+        let h = grid.h;
+        let two_d = grid.is_2d();
+        let (ax, nax) = if two_d { (1, grid.ny) } else { (2, grid.nz) };
+        let mz = if two_d { 1 } else { m };
+        let mut c = vec![0.0; grid.cells()];
+        let nt = [grid.nx, if two_d { 1 } else { grid.ny }];
+        for t1 in 0..nt[1] {
+            for t0 in 0..nt[0] {
+                let mut acc = vec![0.0; nax];
+                for q1 in 0..mz {
+                    for q0 in 0..m {
+                        let x = [
+                            grid.origin[0] + (t0 as f64 + (q0 as f64 + 0.5) / m as f64) * h,
+                            if two_d {
+                                0.0
+                            } else {
+                                grid.origin[1] + (t1 as f64 + (q1 as f64 + 0.5) / m as f64) * h
+                            },
+                        ];
+                        let Some((lo, hi)) = chord(x) else { continue };
+                        for (s, a) in acc.iter_mut().enumerate() {
+                            let y0 = grid.origin[ax] + s as f64 * h;
+                            let len = (hi.min(y0 + h) - lo.max(y0)).max(0.0);
+                            *a += len / h;
+                        }
+                    }
+                }
+                for (s, a) in acc.iter().enumerate() {
+                    let (i, j, k) = if two_d { (t0, s, 0) } else { (t0, t1, s) };
+                    c[grid.c(i, j, k)] = (a / (m * mz) as f64).clamp(0.0, 1.0);
+                }
+            }
+        }
+        c
+    }
+
+    /// Accurate fractions of a disc (2-D) or ball (3-D) of radius r centred at x0.
+    pub fn fill_ball(grid: &Grid, x0: [f64; 3], r: f64) -> Vec<f64> {
+        let two_d = grid.is_2d();
+        let m = if two_d { 1000 } else { 64 };
+        Self::fill_chords(grid, m, &|x| {
+            let d2 = if two_d {
+                (x[0] - x0[0]).powi(2)
+            } else {
+                (x[0] - x0[0]).powi(2) + (x[1] - x0[1]).powi(2)
+            };
+            let s2 = r * r - d2;
+            let mid = if two_d { x0[1] } else { x0[2] };
+            (s2 > 0.0).then(|| (mid - s2.sqrt(), mid + s2.sqrt()))
+        })
+    }
+
     /// Liquid volume sum(c) h^d.
     pub fn volume(&self) -> f64 {
         let h = self.grid.h;

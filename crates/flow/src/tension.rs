@@ -1,0 +1,452 @@
+//! Surface tension: interface curvature from height functions and the balanced-force
+//! surface-tension term (Popinet, J. Comput. Phys. 228, 2009; Cummins, Francois &
+//! Kothe, Comput. Struct. 83, 2005).
+//!
+//! **Heights.** Around a cell, take the axis d along which the interface normal
+//! (-grad c, Youngs) is largest and sum c over columns along d,
+//!
+//!   H(t) = h sum_{s=-L}^{L} c(i + s e_d + t),   t a transverse offset in {-1, 0, 1}^{d-1},
+//!
+//! with the shortest half-length L in 3..=5 for which the column is full (c > 1 - 1e-6)
+//! at its liquid end and empty (c < 1e-6) at its gas end, so that it crosses the
+//! interface once (sums are referred to L = 5). H is the liquid depth measured from
+//! the liquid end of the column. The longer columns are needed in 3-D, where the
+//! corner columns of the 3 x 3 block run far along diagonal normals. With H_x, H_xx, ... central differences
+//! over the offsets, the curvature (positive for a liquid drop) is
+//!
+//!   2-D: kappa = -H_xx / (1 + H_x^2)^{3/2},
+//!   3-D: kappa = -(H_xx (1 + H_y^2) + H_yy (1 + H_x^2) - 2 H_xy H_x H_y)
+//!                / (1 + H_x^2 + H_y^2)^{3/2},
+//!
+//! the same expression whichever end is liquid (H changes sign with the orientation
+//! and only its second derivatives enter linearly). The heights converge at second
+//! order in h.
+//!
+//! **Fall-backs**, in order: the other axes (by decreasing normal component); the mean
+//! of the height-function curvatures of the interfacial neighbours in the 3^d block;
+//! the divergence of the normal of a (1-2-1)-smoothed fraction (first order, rare).
+//! Which one each cell used is counted in [`CurvatureStats`].
+//!
+//! **Balanced force.** On a face between cells L and R the force per volume is
+//!
+//!   f = sigma kappa_f (c_R - c_L) / h,
+//!
+//! the same discrete gradient as the pressure's, so a uniform curvature is balanced
+//! exactly by a pressure jump sigma kappa and the fluid stays at rest. kappa_f is the
+//! mean of the curvatures of the two cells where both have one, else the one that has.
+//!
+//! Boundary ghosts mirror the fraction (a 90 degree contact angle on walls and
+//! symmetry planes) or wrap on periodic sides.
+
+use crate::bc::Bc;
+use crate::grid::Grid;
+
+/// Fractions within this of 0 or 1 count as empty or full.
+const PURE: f64 = 1e-6;
+
+/// Longest half-length of a height column (cells each side of the centre).
+const MAX_HALF: usize = 5;
+
+/// How the curvature of each cell was obtained.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CurvatureStats {
+    /// Cells whose curvature came from heights along the main axis.
+    pub heights: usize,
+    /// Cells that used heights along another axis.
+    pub other_axis: usize,
+    /// Cells that took the mean of their neighbours' height curvatures.
+    pub averaged: usize,
+    /// Cells that fell back to the divergence of the smoothed normal.
+    pub smoothed: usize,
+}
+
+/// Curvature per cell (0 where none is needed) and how it was obtained.
+#[derive(Debug, Clone)]
+pub struct Curvature {
+    /// Curvature [1/length], positive for a liquid drop; defined where `has` is true.
+    pub kappa: Vec<f64>,
+    /// Cells that carry a curvature: interfacial cells and cells next to a jump in c.
+    pub has: Vec<bool>,
+    /// Method counts.
+    pub stats: CurvatureStats,
+}
+
+/// Fraction access with boundary ghosts (mirror, wrap, inflow fraction).
+pub(crate) struct Fractions<'a> {
+    g: Grid,
+    bc: &'a [Bc; 6],
+    c: &'a [f64],
+}
+
+impl<'a> Fractions<'a> {
+    pub(crate) fn new(g: Grid, bc: &'a [Bc; 6], c: &'a [f64]) -> Self {
+        Self { g, bc, c }
+    }
+
+    /// c at a possibly out-of-range cell.
+    #[inline]
+    pub(crate) fn at(&self, idx: [isize; 3]) -> f64 {
+        let n = [self.g.nx as isize, self.g.ny as isize, self.g.nz as isize];
+        let mut q = [0usize; 3];
+        for a in 0..3 {
+            let x = idx[a];
+            if x >= 0 && x < n[a] {
+                q[a] = x as usize;
+                continue;
+            }
+            if n[a] == 1 {
+                q[a] = 0;
+                continue;
+            }
+            let side = 2 * a + usize::from(x >= n[a]);
+            q[a] = match self.bc[side] {
+                Bc::Periodic => x.rem_euclid(n[a]) as usize,
+                Bc::Inflow { fraction, .. } => return fraction,
+                // mirror about the boundary, clamped for very small grids
+                _ => {
+                    let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
+                    m.clamp(0, n[a] - 1) as usize
+                }
+            };
+        }
+        self.c[self.g.c(q[0], q[1], q[2])]
+    }
+}
+
+fn dims(g: &Grid) -> usize {
+    if g.is_2d() {
+        2
+    } else {
+        3
+    }
+}
+
+/// Youngs gradient of c at a cell: central differences across the 3^d block,
+/// weighted (1, 2, 1) in the tangential directions (the normal is its negative).
+fn gradient(f: &Fractions, i: [isize; 3], d: usize) -> [f64; 3] {
+    let mut gr = [0.0; 3];
+    let zr: &[isize] = if d == 3 { &[-1, 0, 1] } else { &[0] };
+    for &dz in zr {
+        for dy in -1isize..=1 {
+            for dx in -1isize..=1 {
+                let o = [dx, dy, dz];
+                let c = f.at([i[0] + dx, i[1] + dy, i[2] + dz]);
+                for a in 0..d {
+                    if o[a] == 0 {
+                        continue;
+                    }
+                    let w: f64 = (0..d)
+                        .filter(|&b| b != a)
+                        .map(|b| if o[b] == 0 { 2.0 } else { 1.0 })
+                        .product();
+                    gr[a] += o[a] as f64 * w * c;
+                }
+            }
+        }
+    }
+    gr
+}
+
+/// Curvature from heights along axis `d` at cell i, or None if a column fails.
+fn height_curvature(
+    f: &Fractions,
+    i: [isize; 3],
+    axis: usize,
+    grad: [f64; 3],
+    dim: usize,
+) -> Option<f64> {
+    // liquid at the low end when c decreases along +axis
+    let liquid_low = grad[axis] < 0.0;
+    let tang: Vec<usize> = (0..dim).filter(|&t| t != axis).collect();
+    let mut heights = [[0.0f64; 3]; 3];
+    let range: Vec<isize> = (-1..=1).collect();
+    let r2: &[isize] = if tang.len() == 2 { &range } else { &[0] };
+    for &o1 in &range {
+        for &o2 in r2 {
+            let mut base = i;
+            base[tang[0]] += o1;
+            if tang.len() == 2 {
+                base[tang[1]] += o2;
+            }
+            // The shortest column of half-length 3 to 5 that is pure at both ends;
+            // its sum is referred to half-length 5 (the missing cells are full).
+            let mut col = [0.0; 2 * MAX_HALF + 1];
+            for (s, cs) in (-(MAX_HALF as isize)..=MAX_HALF as isize).zip(col.iter_mut()) {
+                let mut q = base;
+                q[axis] += s;
+                *cs = f.at(q);
+            }
+            let mut found = None;
+            for half in 3..=MAX_HALF {
+                let (lo, hi) = (MAX_HALF - half, MAX_HALF + half);
+                let (liq, gas) = if liquid_low {
+                    (col[lo], col[hi])
+                } else {
+                    (col[hi], col[lo])
+                };
+                if liq >= 1.0 - PURE && gas <= PURE {
+                    let sum: f64 = col[lo..=hi].iter().sum();
+                    found = Some(sum + (MAX_HALF - half) as f64);
+                    break;
+                }
+            }
+            heights[(o1 + 1) as usize][(o2 + 1) as usize] = found?;
+        }
+    }
+    // heights in units of h; derivatives are then dimensionless per h
+    if tang.len() == 1 {
+        let hm = heights[0][1];
+        let h0 = heights[1][1];
+        let hp = heights[2][1];
+        let hx = 0.5 * (hp - hm);
+        let hxx = hp - 2.0 * h0 + hm;
+        Some(-hxx / (1.0 + hx * hx).powf(1.5))
+    } else {
+        let hh = |a: isize, b: isize| heights[(a + 1) as usize][(b + 1) as usize];
+        let hx = 0.5 * (hh(1, 0) - hh(-1, 0));
+        let hy = 0.5 * (hh(0, 1) - hh(0, -1));
+        let hxx = hh(1, 0) - 2.0 * hh(0, 0) + hh(-1, 0);
+        let hyy = hh(0, 1) - 2.0 * hh(0, 0) + hh(0, -1);
+        let hxy = 0.25 * (hh(1, 1) - hh(1, -1) - hh(-1, 1) + hh(-1, -1));
+        let num = hxx * (1.0 + hy * hy) + hyy * (1.0 + hx * hx) - 2.0 * hxy * hx * hy;
+        Some(-num / (1.0 + hx * hx + hy * hy).powf(1.5))
+    }
+}
+
+/// Cells that need a curvature: 0 < c < 1, or a face neighbour with a different c.
+fn needs_curvature(f: &Fractions, i: [isize; 3], dim: usize) -> bool {
+    let c = f.at(i);
+    if c > PURE && c < 1.0 - PURE {
+        return true;
+    }
+    (0..dim).any(|a| {
+        [-1isize, 1].iter().any(|&s| {
+            let mut q = i;
+            q[a] += s;
+            (f.at(q) - c).abs() > PURE
+        })
+    })
+}
+
+/// Height-function curvature of every cell that needs one.
+pub fn curvature(g: &Grid, bc: &[Bc; 6], c: &[f64]) -> Curvature {
+    let f = Fractions::new(*g, bc, c);
+    let dim = dims(g);
+    let n = g.cells();
+    let mut kappa = vec![0.0; n];
+    let mut has = vec![false; n];
+    let mut hf = vec![false; n];
+    let mut stats = CurvatureStats::default();
+    let idx_of = |id: usize| -> [isize; 3] {
+        let i = id % g.nx;
+        let j = (id / g.nx) % g.ny;
+        let k = id / (g.nx * g.ny);
+        [i as isize, j as isize, k as isize]
+    };
+    for id in 0..n {
+        let i = idx_of(id);
+        if !needs_curvature(&f, i, dim) {
+            continue;
+        }
+        has[id] = true;
+        let grad = gradient(&f, i, dim);
+        let mut axes: Vec<usize> = (0..dim).collect();
+        axes.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
+        for (rank, &ax) in axes.iter().enumerate() {
+            if grad[ax] == 0.0 {
+                continue;
+            }
+            if let Some(k) = height_curvature(&f, i, ax, grad, dim) {
+                kappa[id] = k / g.h;
+                hf[id] = true;
+                if rank == 0 {
+                    stats.heights += 1;
+                } else {
+                    stats.other_axis += 1;
+                }
+                break;
+            }
+        }
+    }
+    // Fall-backs for cells without heights.
+    let mut out = kappa.clone();
+    for id in 0..n {
+        if !has[id] || hf[id] {
+            continue;
+        }
+        let i = idx_of(id);
+        let (mut sum, mut cnt) = (0.0, 0usize);
+        let zr: &[isize] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
+        for dz in zr {
+            for dy in -1isize..=1 {
+                for dx in -1isize..=1 {
+                    let q = [i[0] + dx, i[1] + dy, i[2] + dz];
+                    if q.iter()
+                        .zip([g.nx, g.ny, g.nz])
+                        .any(|(&x, m)| x < 0 || x >= m as isize)
+                    {
+                        continue;
+                    }
+                    let qi = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
+                    if hf[qi] {
+                        sum += kappa[qi];
+                        cnt += 1;
+                    }
+                }
+            }
+        }
+        if cnt > 0 {
+            out[id] = sum / cnt as f64;
+            stats.averaged += 1;
+        } else {
+            out[id] = smoothed_curvature(&f, i, dim) / g.h;
+            stats.smoothed += 1;
+        }
+    }
+    Curvature {
+        kappa: out,
+        has,
+        stats,
+    }
+}
+
+/// -div(grad c~ / |grad c~|) of the (1-2-1)-smoothed fraction c~, per h.
+fn smoothed_curvature(f: &Fractions, i: [isize; 3], dim: usize) -> f64 {
+    let smooth = |q: [isize; 3]| -> f64 {
+        let mut s = 0.0;
+        let mut w = 0.0;
+        let zr: &[isize] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
+        for &dz in zr {
+            for dy in -1isize..=1 {
+                for dx in -1isize..=1 {
+                    let wt = [dx, dy, dz]
+                        .iter()
+                        .take(dim)
+                        .map(|&d| if d == 0 { 2.0 } else { 1.0 })
+                        .product::<f64>();
+                    s += wt * f.at([q[0] + dx, q[1] + dy, q[2] + dz]);
+                    w += wt;
+                }
+            }
+        }
+        s / w
+    };
+    // unit normal on the faces of cell i, then its divergence
+    let mut div = 0.0;
+    for a in 0..dim {
+        for side in [-1isize, 1] {
+            let mut q = i;
+            q[a] += side;
+            let mut nrm = [0.0; 3];
+            let (lo, hi) = if side > 0 { (i, q) } else { (q, i) };
+            nrm[a] = smooth(hi) - smooth(lo);
+            for (b, nb) in nrm.iter_mut().enumerate().take(dim) {
+                if b == a {
+                    continue;
+                }
+                let mut acc = 0.0;
+                for base in [lo, hi] {
+                    let mut p = base;
+                    let mut m = base;
+                    p[b] += 1;
+                    m[b] -= 1;
+                    acc += 0.25 * (smooth(p) - smooth(m));
+                }
+                *nb = acc;
+            }
+            let mag = nrm.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if mag > 0.0 {
+                div += side as f64 * nrm[a] / mag;
+            }
+        }
+    }
+    -div
+}
+
+/// Surface-tension force per unit volume on face (a, idx) between cells lo and hi
+/// (balanced-force form): sigma kappa_f (c_hi - c_lo) / h.
+pub fn face_force(sigma: f64, h: f64, k: &Curvature, c: &[f64], lo: usize, hi: usize) -> f64 {
+    let dc = c[hi] - c[lo];
+    if dc == 0.0 {
+        return 0.0;
+    }
+    let kf = match (k.has[lo], k.has[hi]) {
+        (true, true) => 0.5 * (k.kappa[lo] + k.kappa[hi]),
+        (true, false) => k.kappa[lo],
+        (false, true) => k.kappa[hi],
+        (false, false) => 0.0,
+    };
+    sigma * kf * dc / h
+}
+
+/// Capillary time-step limit (Brackbill, Kothe & Zemach 1992):
+/// dt <= sqrt((rho_1 + rho_2) h^3 / (4 pi sigma)).
+pub fn capillary_dt(rho1: f64, rho2: f64, sigma: f64, h: f64) -> f64 {
+    if sigma <= 0.0 {
+        return f64::INFINITY;
+    }
+    ((rho1 + rho2) * h.powi(3) / (4.0 * std::f64::consts::PI * sigma)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vof::Vof;
+
+    fn mean_error(k: &Curvature, exact: f64, c: &[f64]) -> (f64, f64) {
+        let (mut s, mut m, mut cnt) = (0.0, 0.0f64, 0);
+        for (id, &has) in k.has.iter().enumerate() {
+            if has && c[id] > 1e-6 && c[id] < 1.0 - 1e-6 {
+                let e = (k.kappa[id] - exact).abs() / exact;
+                s += e;
+                m = m.max(e);
+                cnt += 1;
+            }
+        }
+        (s / cnt as f64, m)
+    }
+
+    #[test]
+    fn circle_curvature_converges() {
+        let bc = [Bc::FreeSlip; 6];
+        let mut last = f64::INFINITY;
+        for n in [32usize, 64, 128] {
+            let h = 1.0 / n as f64;
+            let g = Grid::new_2d(n, n, h);
+            let r = 0.3;
+            let c = Vof::fill_ball(&g, [0.5, 0.47, 0.0], r);
+            let k = curvature(&g, &bc, &c);
+            let (mean, max) = mean_error(&k, 1.0 / r, &c);
+            assert!(max < 0.05, "n = {n}: max error {max}");
+            assert!(mean < 0.6 * last, "n = {n}: mean error {mean} vs {last}");
+            last = mean;
+        }
+        assert!(last < 2e-3, "finest mean error {last}");
+    }
+
+    #[test]
+    fn sphere_curvature_is_two_over_r() {
+        let n = 32;
+        let g = Grid::new_3d(n, n, n, 1.0 / n as f64);
+        let r = 0.3;
+        let c = Vof::fill_ball(&g, [0.5, 0.47, 0.52], r);
+        let k = curvature(&g, &[Bc::FreeSlip; 6], &c);
+        let (mean, max) = mean_error(&k, 2.0 / r, &c);
+        eprintln!("{:?} mean {mean} max {max}", k.stats);
+        assert!(mean < 0.02 && max < 0.1, "mean {mean}, max {max}");
+    }
+
+    #[test]
+    fn straight_interface_has_zero_curvature() {
+        let g = Grid::new_2d(16, 16, 1.0 / 16.0);
+        let c = Vof::fill_chords(&g, 1000, &|x| Some((-1.0, 0.4 + 0.1 * x[0])));
+        let k = curvature(&g, &[Bc::FreeSlip; 6], &c);
+        // away from the side walls, where the mirror ghosts (a 90 degree contact
+        // angle) bend the sloped line
+        for (id, &has) in k.has.iter().enumerate() {
+            if has && (2..14).contains(&(id % 16)) {
+                assert!(k.kappa[id].abs() < 1e-9, "cell {id}: {}", k.kappa[id]);
+            }
+        }
+    }
+}
