@@ -1,6 +1,9 @@
 //! Validation cases with published or closed-form references. Each returns numbers;
 //! `capsim validate` formats them and the test suite runs small versions.
 
+pub mod interfacial;
+pub use interfacial::{static_drop, StaticDrop};
+
 use crate::bc::Bc;
 use crate::grid::Grid;
 use crate::ns::{FlowError, Fluid, Solver};
@@ -359,9 +362,10 @@ pub fn dam_break_with(
     let h = a / n as f64;
     let grid = Grid::new_2d(4 * n, 4 * n, h);
     let fs = Bc::FreeSlip;
+    let wall = Bc::Wall { velocity: [0.0; 3] };
     let mut s = Solver::new(
         grid,
-        [fs, fs, fs, fs, Bc::Periodic, Bc::Periodic],
+        [fs, fs, wall, fs, Bc::Periodic, Bc::Periodic],
         Fluid {
             rho: 1000.0,
             mu: 1e-3,

@@ -14,5 +14,6 @@ pub mod multigrid;
 pub mod ns;
 pub mod plic;
 pub mod tension;
+pub mod two_phase;
 pub mod vof;
 pub mod vtk;

@@ -93,16 +93,18 @@ pub struct Solver {
     pub t: f64,
     /// Step control.
     pub control: StepControl,
-    mg: Multigrid,
+    pub(crate) mg: Multigrid,
     /// Statistics of the last pressure solve.
     pub last_solve: SolveStats,
     /// Two-phase state (None: single phase with `fluid`).
     pub two_phase: Option<TwoPhase>,
     /// Advection scheme.
     pub advection: Advection,
+    /// How the curvatures of the last two-phase step were obtained.
+    pub curvature_stats: crate::tension::CurvatureStats,
     /// Face densities and viscosities used by the current step.
-    face_rho: FaceFields,
-    face_mu: FaceFields,
+    pub(crate) face_rho: FaceFields,
+    pub(crate) face_mu: FaceFields,
 }
 
 /// Two immiscible fluids: the liquid where the volume fraction is 1.
@@ -114,6 +116,8 @@ pub struct TwoPhase {
     pub liquid: Fluid,
     /// Gas properties.
     pub gas: Fluid,
+    /// Surface tension coefficient [N/m] (0: none).
+    pub sigma: f64,
 }
 
 /// Discretisation of the advective term.
@@ -148,17 +152,23 @@ impl Solver {
             advection: Advection::Central,
             face_rho,
             face_mu,
+            curvature_stats: Default::default(),
         };
         s.apply_normal_bc();
         s
     }
 
-    /// Makes this a two-phase run with liquid fraction `c` (cells). Switches to
-    /// upwind advection and the symmetric V-cycle.
+    /// Makes this a two-phase run with liquid fraction `c` (cells), without surface
+    /// tension (see [`Solver::set_surface_tension`]). Steps then use the consistent
+    /// mass-momentum transport of [`crate::two_phase`] and the symmetric V-cycle.
     pub fn set_two_phase(&mut self, c: Vec<f64>, liquid: Fluid, gas: Fluid) {
         let vof = crate::vof::Vof::new(self.grid, self.bc, c);
-        self.two_phase = Some(TwoPhase { vof, liquid, gas });
-        self.advection = Advection::Upwind;
+        self.two_phase = Some(TwoPhase {
+            vof,
+            liquid,
+            gas,
+            sigma: 0.0,
+        });
         // The average-restriction V-cycle lets flexible CG diverge on dam-break
         // pressures at 32 cells per column; the symmetric one converges (slower on
         // smooth problems, so it is not the single-phase default).
@@ -166,9 +176,16 @@ impl Solver {
         self.update_properties();
     }
 
+    /// Surface tension coefficient of a two-phase run.
+    pub fn set_surface_tension(&mut self, sigma: f64) {
+        if let Some(tp) = &mut self.two_phase {
+            tp.sigma = sigma;
+        }
+    }
+
     /// Face density and viscosity from the volume fraction: the arithmetic mean of
     /// the two cells' rho = c rho_l + (1 - c) rho_g (paper Eq. 4), the inner cell on
-    /// boundary faces; then the pressure solver's coefficients.
+    /// boundary faces. (The two-phase step rebuilds the pressure solver from them.)
     fn update_properties(&mut self) {
         let Some(tp) = &self.two_phase else { return };
         let g = self.grid;
@@ -215,11 +232,9 @@ impl Solver {
                 }
             }
         }
-        self.mg = Self::build_mg(&g, &self.bc, &self.open, &self.face_rho);
-        self.mg.symmetric = self.control.symmetric_multigrid;
     }
 
-    fn build_mg(g: &Grid, bc: &[Bc; 6], open: &FaceFields, rho: &FaceFields) -> Multigrid {
+    pub(crate) fn build_mg(g: &Grid, bc: &[Bc; 6], open: &FaceFields, rho: &FaceFields) -> Multigrid {
         let b =
             |o: &Vec<f64>, r: &Vec<f64>| o.iter().zip(r).map(|(o, r)| o / r).collect::<Vec<f64>>();
         let beta = [
@@ -248,7 +263,7 @@ impl Solver {
         ))
     }
 
-    fn dims(&self) -> usize {
+    pub(crate) fn dims(&self) -> usize {
         if self.grid.is_2d() {
             2
         } else {
@@ -256,13 +271,13 @@ impl Solver {
         }
     }
 
-    fn n(&self) -> [usize; 3] {
+    pub(crate) fn n(&self) -> [usize; 3] {
         [self.grid.nx, self.grid.ny, self.grid.nz]
     }
 
     /// Face-array index of component a at face index idx (idx[a] in 0..=n[a]).
     #[inline]
-    fn fi(n: &[usize; 3], a: usize, idx: [usize; 3]) -> usize {
+    pub(crate) fn fi(n: &[usize; 3], a: usize, idx: [usize; 3]) -> usize {
         match a {
             0 => idx[0] + (n[0] + 1) * (idx[1] + n[1] * idx[2]),
             1 => idx[0] + n[0] * (idx[1] + (n[1] + 1) * idx[2]),
@@ -270,7 +285,7 @@ impl Solver {
         }
     }
 
-    fn comp(v: &FaceFields, a: usize) -> &[f64] {
+    pub(crate) fn comp(v: &FaceFields, a: usize) -> &[f64] {
         match a {
             0 => &v.x,
             1 => &v.y,
@@ -280,7 +295,7 @@ impl Solver {
 
     /// Component a at a possibly out-of-range face index, using the boundary
     /// conditions for ghosts.
-    fn vel_at(&self, v: &FaceFields, a: usize, idx: [isize; 3]) -> f64 {
+    pub(crate) fn vel_at(&self, v: &FaceFields, a: usize, idx: [isize; 3]) -> f64 {
         self.vel_at_bc(&self.bc, v, a, idx)
     }
 
@@ -340,7 +355,7 @@ impl Solver {
     /// Runs `f(a, idx, value)` on every face of every component of `out`, in parallel
     /// over rows (at least ~16k faces per task). The one loop over faces that the
     /// momentum right-hand side, the viscous operator and the projection share.
-    fn for_each_face(&self, out: &mut FaceFields, f: impl Fn(usize, [usize; 3], &mut f64) + Sync) {
+    pub(crate) fn for_each_face(&self, out: &mut FaceFields, f: impl Fn(usize, [usize; 3], &mut f64) + Sync) {
         let n = self.n();
         for a in 0..self.dims() {
             let mut nf = n;
@@ -494,7 +509,7 @@ impl Solver {
 
     /// Sets prescribed normal velocities on boundary faces, copies periodic faces and
     /// extrapolates outflow faces (zero normal gradient).
-    fn apply_normal_bc_to(&self, v: &mut FaceFields) {
+    pub(crate) fn apply_normal_bc_to(&self, v: &mut FaceFields) {
         let n = self.n();
         for a in 0..self.dims() {
             let (t1, t2) = ((a + 1) % 3, (a + 2) % 3);
@@ -552,7 +567,7 @@ impl Solver {
     }
 
     /// Whether face idx of component a is an unknown of the momentum equation.
-    fn is_unknown(&self, a: usize, ia: usize) -> bool {
+    pub(crate) fn is_unknown(&self, a: usize, ia: usize) -> bool {
         let n = self.n();
         if ia > 0 && ia < n[a] {
             return true;
@@ -660,7 +675,7 @@ impl Solver {
     /// and p += phi. The predictor already carries -dt beta grad(p^n), so phi is a
     /// correction that vanishes at steady state (the steady solution is then
     /// independent of dt, with explicit or implicit viscosity).
-    fn project(&mut self, v: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
+    pub(crate) fn project(&mut self, v: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
         let div = self.divergence(v);
         let b: Vec<f64> = div.iter().map(|d| -d / dt).collect();
         let mut phi = vec![0.0; self.p.len()];
@@ -674,7 +689,7 @@ impl Solver {
 
     /// v -= scale beta grad(phi) on every face (zero normal gradient at walls and
     /// inflow, phi = 0 on outflow faces, wrapping on periodic sides).
-    fn subtract_gradient(&self, v: &mut FaceFields, phi: &[f64], dt: f64) {
+    pub(crate) fn subtract_gradient(&self, v: &mut FaceFields, phi: &[f64], dt: f64) {
         let n = self.n();
         let h = self.grid.h;
         self.for_each_face(v, |a, idx, o| {
@@ -734,17 +749,23 @@ impl Solver {
         } else {
             nu
         };
+        // explicit limit of the Laplacian (2 d) or of the stress form (2 d + 2)
+        let stencil = 2.0 * self.dims() as f64 + if self.two_phase.is_some() { 2.0 } else { 0.0 };
         let dvisc = if nu > 0.0 {
-            self.control.viscous_safety * h * h / (2.0 * self.dims() as f64 * nu)
+            self.control.viscous_safety * h * h / (stencil * nu)
         } else {
             f64::INFINITY
         };
+        let dcap = self.two_phase.as_ref().map_or(f64::INFINITY, |tp| {
+            crate::tension::capillary_dt(tp.liquid.rho, tp.gas.rho, tp.sigma, h)
+        });
         (self.control.cfl * h / umax)
             .min(dvisc)
+            .min(dcap)
             .min(self.control.dt_max)
     }
 
-    fn axpy(a: &FaceFields, s: f64, b: &FaceFields) -> FaceFields {
+    pub(crate) fn axpy(a: &FaceFields, s: f64, b: &FaceFields) -> FaceFields {
         let f = |x: &Vec<f64>, y: &Vec<f64>| x.iter().zip(y).map(|(p, q)| p + s * q).collect();
         FaceFields {
             x: f(&a.x, &b.x),
@@ -755,6 +776,14 @@ impl Solver {
 
     /// Advances one step of size dt (SSP-RK2, both stages projected).
     pub fn step(&mut self, dt: f64) -> Result<(), FlowError> {
+        if self.two_phase.is_some() {
+            self.step_two_phase(dt)?;
+            if let Some(tp) = &mut self.two_phase {
+                tp.vof.advect(&self.vel, &self.open, dt);
+            }
+            self.update_properties();
+            return Ok(());
+        }
         let v0 = self.vel.clone();
         let mut v1 = Self::axpy(&v0, dt, &self.rhs(&v0));
         self.subtract_gradient(&mut v1, &self.p, dt);
@@ -781,10 +810,6 @@ impl Solver {
         }
         self.vel = v;
         self.t += dt;
-        if let Some(tp) = &mut self.two_phase {
-            tp.vof.advect(&self.vel, &self.open, dt);
-        }
-        self.update_properties();
         Ok(())
     }
 

@@ -5,13 +5,14 @@
 //! **Heights.** Around a cell, take the axis d along which the interface normal
 //! (-grad c, Youngs) is largest and sum c over columns along d,
 //!
-//!   H(t) = h sum_{s=-L}^{L} c(i + s e_d + t),   t a transverse offset in {-1, 0, 1}^{d-1},
+//!   H(t) = h sum_s c(i + s e_d + t),   t a transverse offset in {-1, 0, 1}^{d-1},
 //!
-//! with the shortest half-length L in 3..=5 for which the column is full (c > 1 - 1e-6)
-//! at its liquid end and empty (c < 1e-6) at its gas end, so that it crosses the
-//! interface once (sums are referred to L = 5). H is the liquid depth measured from
-//! the liquid end of the column. The longer columns are needed in 3-D, where the
-//! corner columns of the 3 x 3 block run far along diagonal normals. With H_x, H_xx, ... central differences
+//! where each column runs from the centre row towards the liquid until the first full
+//! cell (c > 1 - 1e-6) and towards the gas until the first empty one (c < 1e-6), at
+//! most 5 cells each way, so that it crosses the interface once; H is referred to the
+//! centre row (the liquid depth from the full cell minus the steps to it). The walk,
+//! rather than a fixed 7-cell column, lets a height be taken next to a wall or another
+//! interface, and along the long corner columns of diagonal normals in 3-D. With H_x, H_xx, ... central differences
 //! over the offsets, the curvature (positive for a liquid drop) is
 //!
 //!   2-D: kappa = -H_xx / (1 + H_x^2)^{3/2},
@@ -168,29 +169,20 @@ fn height_curvature(
             if tang.len() == 2 {
                 base[tang[1]] += o2;
             }
-            // The shortest column of half-length 3 to 5 that is pure at both ends;
-            // its sum is referred to half-length 5 (the missing cells are full).
-            let mut col = [0.0; 2 * MAX_HALF + 1];
-            for (s, cs) in (-(MAX_HALF as isize)..=MAX_HALF as isize).zip(col.iter_mut()) {
+            // Walk from the centre row towards the liquid until a full cell (L1
+            // steps) and towards the gas until an empty one (L2), at most MAX_HALF
+            // each way. The liquid depth measured from the full cell's far side is
+            // sum(c) over the walk; referred to the centre row it is sum - L1 (the
+            // cells beyond the walk are full on one side, empty on the other).
+            let at = |t: isize| {
                 let mut q = base;
-                q[axis] += s;
-                *cs = f.at(q);
-            }
-            let mut found = None;
-            for half in 3..=MAX_HALF {
-                let (lo, hi) = (MAX_HALF - half, MAX_HALF + half);
-                let (liq, gas) = if liquid_low {
-                    (col[lo], col[hi])
-                } else {
-                    (col[hi], col[lo])
-                };
-                if liq >= 1.0 - PURE && gas <= PURE {
-                    let sum: f64 = col[lo..=hi].iter().sum();
-                    found = Some(sum + (MAX_HALF - half) as f64);
-                    break;
-                }
-            }
-            heights[(o1 + 1) as usize][(o2 + 1) as usize] = found?;
+                q[axis] += if liquid_low { -t } else { t };
+                f.at(q)
+            };
+            let l1 = (0..=MAX_HALF as isize).find(|&t| at(t) >= 1.0 - PURE)?;
+            let l2 = (0..=MAX_HALF as isize).find(|&t| at(-t) <= PURE)?;
+            let sum: f64 = (-l2..=l1).map(at).sum();
+            heights[(o1 + 1) as usize][(o2 + 1) as usize] = sum - l1 as f64;
         }
     }
     // heights in units of h; derivatives are then dimensionless per h

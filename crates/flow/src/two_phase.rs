@@ -1,0 +1,334 @@
+//! Two-phase time step: mass and momentum transported consistently on the MAC grid,
+//! variable-viscosity stress, balanced-force surface tension.
+//!
+//! **Consistent transport** (after Nangia, Griffith, Patankar & Bhalla, J. Comput.
+//! Phys. 390, 2019). Each face (component a) carries a density rho_f, set from the
+//! volume fraction at the start of the step (rho = c rho_l + (1 - c) rho_g, averaged
+//! to the face), and a momentum m = rho_f u. Over the face's control volume both obey
+//!
+//!   d rho_f / dt = -div(F),   d m / dt = -div(F u~) + div(tau) + rho_f g + f_sigma - grad p,
+//!
+//! with the *same* mass flux F = U rho~ through each control-volume face: U the
+//! interpolated advecting velocity, rho~ and u~ the Koren-limited upwind-biased
+//! values (third order where smooth, TVD at jumps). Density and momentum are
+//! advanced by the same Heun (SSP-RK2) combination,
+//!
+//!   rho_1 = rho_0 + dt R(rho_0, u_0),         u_1 = P[(m_0 + dt M(u_0)) / rho_1],
+//!   rho*  = rho_0 + dt/2 (R_0 + R_1),          u*  = (m_0 + dt/2 (M_0 + M_1)) / rho*,
+//!
+//! and u^{n+1} = P[u*] with the projection P using the face densities rho_1 and rho*
+//! (incremental: the predictor carries -dt grad p^n / rho). A face's velocity is then
+//! its momentum over the density that was transported with it, so a dense parcel does
+//! not pick up the gas's momentum at a density jump of 1000: this is what keeps a
+//! dam break stable and sharp without upwind damping.
+//!
+//! **Viscous stress** tau = mu (grad u + grad u^T), explicit, mu from the fraction at
+//! cell centres (normal stresses) and the mean of the four cells around each edge
+//! (shear stresses). The explicit limit is dt < rho h^2 / ((2 d + 2) mu).
+//!
+//! **Surface tension**: [`crate::tension`], curvature from the fraction at the start
+//! of the step, force sigma kappa_f (c_R - c_L) / h in the same discrete form as the
+//! pressure gradient (balanced force).
+//!
+//! The control-volume fluxes of the momentum do not yet carry open fractions:
+//! embedded solids (cut cells) come with their own issue.
+
+use crate::grid::FaceFields;
+use crate::ns::{FlowError, Solver};
+use crate::tension::{self, Curvature};
+
+/// Koren-limited face value from the upwind-upwind, upwind and downwind values:
+/// q_u + (1/2) minmod(2 d1, (d1 + 2 d2)/3, 2 d2), d1 = q_u - q_uu, d2 = q_d - q_u.
+#[inline]
+pub(crate) fn koren(quu: f64, qu: f64, qd: f64) -> f64 {
+    let d1 = qu - quu;
+    let d2 = qd - qu;
+    if d1 * d2 <= 0.0 {
+        return qu;
+    }
+    let m = (2.0 * d1.abs())
+        .min((d1 + 2.0 * d2).abs() / 3.0)
+        .min(2.0 * d2.abs());
+    qu + 0.5 * m * d1.signum()
+}
+
+/// Per-step material fields shared by the two stages.
+struct Materials {
+    /// Viscosity at cell centres.
+    mu: Vec<f64>,
+    /// Curvature (None without surface tension).
+    kappa: Option<Curvature>,
+    /// Fraction at the start of the step.
+    c: Vec<f64>,
+}
+
+impl Solver {
+    /// Density at face idx of component a, clamped (or wrapped on periodic sides) to
+    /// the range of that component's faces.
+    fn rho_at(&self, rho: &FaceFields, a: usize, idx: [isize; 3]) -> f64 {
+        let n = self.n();
+        let mut q = [0usize; 3];
+        for b in 0..3 {
+            let m = if b == a { n[b] + 1 } else { n[b] } as isize;
+            let x = idx[b];
+            q[b] = if x >= 0 && x < m {
+                x as usize
+            } else if self.bc[2 * b + usize::from(x >= m)] == crate::bc::Bc::Periodic {
+                x.rem_euclid(n[b] as isize) as usize
+            } else {
+                x.clamp(0, m - 1) as usize
+            };
+        }
+        Self::comp(rho, a)[Self::fi(&n, a, q)]
+    }
+
+    /// Cell value with clamped (or wrapped) indices.
+    fn cell_at(&self, f: &[f64], idx: [isize; 3]) -> f64 {
+        let n = self.n();
+        let mut q = [0usize; 3];
+        for b in 0..3 {
+            let m = n[b] as isize;
+            let x = idx[b];
+            q[b] = if x >= 0 && x < m {
+                x as usize
+            } else if self.bc[2 * b + usize::from(x >= m)] == crate::bc::Bc::Periodic {
+                x.rem_euclid(m) as usize
+            } else {
+                x.clamp(0, m - 1) as usize
+            };
+        }
+        f[self.grid.c(q[0], q[1], q[2])]
+    }
+
+    /// Mass and momentum fluxes through the control-volume face at +1/2 e_b of face
+    /// idx (component a): (F, F u~).
+    fn cv_flux(
+        &self,
+        v: &FaceFields,
+        rho: &FaceFields,
+        a: usize,
+        b: usize,
+        idx: [isize; 3],
+    ) -> (f64, f64) {
+        let sh = |d: isize| {
+            let mut q = idx;
+            q[b] += d;
+            q
+        };
+        let u_adv = if b == a {
+            0.5 * (self.vel_at(v, a, idx) + self.vel_at(v, a, sh(1)))
+        } else {
+            let q = sh(1);
+            let mut qm = q;
+            qm[a] -= 1;
+            0.5 * (self.vel_at(v, b, q) + self.vel_at(v, b, qm))
+        };
+        if u_adv == 0.0 {
+            return (0.0, 0.0);
+        }
+        let (iuu, iu, id) = if u_adv > 0.0 {
+            (sh(-1), idx, sh(1))
+        } else {
+            (sh(2), sh(1), idx)
+        };
+        let r = koren(
+            self.rho_at(rho, a, iuu),
+            self.rho_at(rho, a, iu),
+            self.rho_at(rho, a, id),
+        );
+        let q = koren(
+            self.vel_at(v, a, iuu),
+            self.vel_at(v, a, iu),
+            self.vel_at(v, a, id),
+        );
+        let f = u_adv * r;
+        (f, f * q)
+    }
+
+    /// Divergence of the viscous stress mu (grad u + grad u^T), component a, face idx.
+    fn stress_divergence(&self, v: &FaceFields, mu: &[f64], a: usize, idx: [isize; 3]) -> f64 {
+        let h = self.grid.h;
+        let ua = |d: [isize; 3]| self.vel_at(v, a, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        let mut e_a = [0isize; 3];
+        e_a[a] = 1;
+        let cell = |d: [isize; 3]| self.cell_at(mu, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        // normal stress: cells idx (high) and idx - e_a (low)
+        let u0 = ua([0; 3]);
+        let mut s = 2.0 * cell([0; 3]) * (ua(e_a) - u0) / h
+            - 2.0 * cell([-e_a[0], -e_a[1], -e_a[2]]) * (u0 - ua([-e_a[0], -e_a[1], -e_a[2]])) / h;
+        for b in 0..self.dims() {
+            if b == a {
+                continue;
+            }
+            let mut e_b = [0isize; 3];
+            e_b[b] = 1;
+            let ub = |d: [isize; 3]| {
+                self.vel_at(v, b, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]])
+            };
+            let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
+            let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
+            // edge at +1/2 e_b: cells idx, idx - e_a, idx + e_b, idx + e_b - e_a
+            let mu_hi = 0.25
+                * (cell([0; 3]) + cell(neg(e_a)) + cell(e_b) + cell(add(e_b, neg(e_a))));
+            let mu_lo = 0.25
+                * (cell([0; 3]) + cell(neg(e_a)) + cell(neg(e_b)) + cell(add(neg(e_b), neg(e_a))));
+            let hi = (ua(e_b) - u0) / h + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
+            let lo = (u0 - ua(neg(e_b))) / h + (ub([0; 3]) - ub(neg(e_a))) / h;
+            s += mu_hi * hi - mu_lo * lo;
+        }
+        s / h
+    }
+
+    /// Time derivatives (R, M) of face density and momentum for velocity v and
+    /// density rho.
+    fn two_phase_rhs(&self, v: &FaceFields, rho: &FaceFields, mat: &Materials) -> (FaceFields, FaceFields) {
+        let n = self.n();
+        let h = self.grid.h;
+        let dims = self.dims();
+        let sigma = self.two_phase.as_ref().map_or(0.0, |t| t.sigma);
+        let mut drho = FaceFields::filled(&self.grid, 0.0);
+        let mut dm = FaceFields::filled(&self.grid, 0.0);
+        let rows = |out: &mut FaceFields, mass: bool| {
+            self.for_each_face(out, |a, idx, o| {
+                if !self.is_unknown(a, idx[a]) {
+                    return;
+                }
+                let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+                let mut div = 0.0;
+                for b in 0..dims {
+                    let mut lo = ii;
+                    lo[b] -= 1;
+                    let (fh, gh) = self.cv_flux(v, rho, a, b, ii);
+                    let (fl, gl) = self.cv_flux(v, rho, a, b, lo);
+                    div += if mass { fh - fl } else { gh - gl };
+                }
+                if mass {
+                    *o = -div / h;
+                    return;
+                }
+                let f = Self::fi(&n, a, idx);
+                let r = Self::comp(rho, a)[f];
+                let mut acc = -div / h + self.stress_divergence(v, &mat.mu, a, ii) + r * self.body[a];
+                if let Some(k) = &mat.kappa {
+                    let mut lo = idx;
+                    lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
+                    let mut hi = idx;
+                    hi[a] %= n[a];
+                    let (cl, chh) = (
+                        self.grid.c(lo[0], lo[1], lo[2]),
+                        self.grid.c(hi[0], hi[1], hi[2]),
+                    );
+                    acc += tension::face_force(sigma, h, k, &mat.c, cl, chh);
+                }
+                *o = acc;
+            });
+        };
+        rows(&mut drho, true);
+        rows(&mut dm, false);
+        (drho, dm)
+    }
+
+    /// One two-phase step of size dt (see the module documentation).
+    pub(crate) fn step_two_phase(&mut self, dt: f64) -> Result<(), FlowError> {
+        let tp = self.two_phase.as_ref().expect("two-phase state");
+        let c = tp.vof.c.clone();
+        let mu: Vec<f64> = c
+            .iter()
+            .map(|&x| {
+                let x = x.clamp(0.0, 1.0);
+                x * tp.liquid.mu + (1.0 - x) * tp.gas.mu
+            })
+            .collect();
+        let kappa = (tp.sigma > 0.0).then(|| tension::curvature(&self.grid, &self.bc, &c));
+        if let Some(k) = &kappa {
+            self.curvature_stats = k.stats;
+        }
+        let mat = Materials { mu, kappa, c };
+        let rho0 = self.face_rho.clone();
+        let v0 = self.vel.clone();
+        let mul = |a: &FaceFields, b: &FaceFields| {
+            let f = |x: &Vec<f64>, y: &Vec<f64>| x.iter().zip(y).map(|(p, q)| p * q).collect();
+            FaceFields {
+                x: f(&a.x, &b.x),
+                y: f(&a.y, &b.y),
+                z: f(&a.z, &b.z),
+            }
+        };
+        let div = |a: &FaceFields, b: &FaceFields, keep: &FaceFields| {
+            let f = |x: &Vec<f64>, y: &Vec<f64>, k: &Vec<f64>| {
+                x.iter()
+                    .zip(y)
+                    .zip(k)
+                    .map(|((p, q), k)| if *q > 0.0 { p / q } else { *k })
+                    .collect()
+            };
+            FaceFields {
+                x: f(&a.x, &b.x, &keep.x),
+                y: f(&a.y, &b.y, &keep.y),
+                z: f(&a.z, &b.z, &keep.z),
+            }
+        };
+        let m0 = mul(&rho0, &v0);
+        // stage 1
+        let (r0, q0) = self.two_phase_rhs(&v0, &rho0, &mat);
+        let rho1 = Self::axpy(&rho0, dt, &r0);
+        let mut v1 = div(&Self::axpy(&m0, dt, &q0), &rho1, &v0);
+        self.set_face_density(rho1.clone());
+        self.subtract_gradient(&mut v1, &self.p, dt);
+        self.apply_normal_bc_to(&mut v1);
+        let p_saved = self.p.clone();
+        self.project(&mut v1, dt)?;
+        self.p = p_saved;
+        self.apply_normal_bc_to(&mut v1);
+        // stage 2 and the Heun combination
+        let (r1, q1) = self.two_phase_rhs(&v1, &rho1, &mat);
+        let half = |x: &FaceFields, y: &FaceFields| {
+            let f = |p: &Vec<f64>, q: &Vec<f64>| p.iter().zip(q).map(|(a, b)| 0.5 * (a + b)).collect();
+            FaceFields {
+                x: f(&x.x, &y.x),
+                y: f(&x.y, &y.y),
+                z: f(&x.z, &y.z),
+            }
+        };
+        let rho_new = Self::axpy(&rho0, dt, &half(&r0, &r1));
+        let mut v = div(&Self::axpy(&m0, dt, &half(&q0, &q1)), &rho_new, &v0);
+        self.set_face_density(rho_new);
+        self.subtract_gradient(&mut v, &self.p, dt);
+        self.apply_normal_bc_to(&mut v);
+        self.project(&mut v, dt)?;
+        self.apply_normal_bc_to(&mut v);
+        if v.x.iter().chain(&v.y).chain(&v.z).any(|x| !x.is_finite()) {
+            return Err(FlowError::Diverged { t: self.t });
+        }
+        self.vel = v;
+        self.t += dt;
+        Ok(())
+    }
+
+    /// Uses `rho` as the face density of the projection (rebuilds the multigrid).
+    fn set_face_density(&mut self, rho: FaceFields) {
+        self.face_rho = rho;
+        self.mg = Self::build_mg(&self.grid, &self.bc, &self.open, &self.face_rho);
+        self.mg.symmetric = self.control.symmetric_multigrid;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::koren;
+
+    #[test]
+    fn koren_is_bounded_and_third_order_where_smooth() {
+        // monotone data: between upwind and downwind
+        let v = koren(0.0, 1.0, 5.0);
+        assert!((1.0..=5.0).contains(&v));
+        // extremum: first-order upwind
+        assert_eq!(koren(0.0, 1.0, 0.5), 1.0);
+        // smooth linear data: exact midpoint (q_u + d/2)
+        assert!((koren(1.0, 2.0, 3.0) - 2.5).abs() < 1e-15);
+        // smooth quadratic q = x^2 at x = -1, 0, 1: kappa = 1/3 value (-1 + 0 + 2)/6... at x = 1/2
+        let q = |x: f64| 1.0 + x + 0.1 * x * x;
+        let v = koren(q(-1.0), q(0.0), q(1.0));
+        assert!((v - (-q(-1.0) + 5.0 * q(0.0) + 2.0 * q(1.0)) / 6.0).abs() < 1e-14);
+    }
+}
