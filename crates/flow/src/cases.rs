@@ -2,7 +2,7 @@
 //! `capsim validate` formats them and the test suite runs small versions.
 
 pub mod interfacial;
-pub use interfacial::{static_drop, StaticDrop};
+pub use interfacial::{rising_bubble, static_drop, RisingBubble, StaticDrop};
 
 use crate::bc::Bc;
 use crate::grid::Grid;
@@ -147,8 +147,18 @@ pub fn taylor_green(n: usize) -> Result<f64, FlowError> {
 /// x = 0, 1/2 (where u = 0 and dv/dx = 0), any number of cells in z (the flow does not
 /// depend on z). The time step follows the grid spacing; returns the max-norm error.
 pub fn taylor_green_on(g: Grid, bc: [Bc; 6]) -> Result<f64, FlowError> {
+    taylor_green_with(g, bc, false)
+}
+
+/// The Taylor-Green vortex, optionally through the two-phase step (both phases the
+/// same fluid, the whole box liquid): checks its transport and stress operators.
+pub fn taylor_green_with(g: Grid, bc: [Bc; 6], two_phase: bool) -> Result<f64, FlowError> {
     let nu = 0.01;
-    let mut s = Solver::new(g, bc, Fluid { rho: 1.0, mu: nu });
+    let fluid = Fluid { rho: 1.0, mu: nu };
+    let mut s = Solver::new(g, bc, fluid);
+    if two_phase {
+        s.set_two_phase(vec![1.0; g.cells()], fluid, fluid);
+    }
     let h = g.h;
     let uex = |x: f64, y: f64, f: f64| (2.0 * PI * x).sin() * (2.0 * PI * y).cos() * f;
     let vex = |x: f64, y: f64, f: f64| -(2.0 * PI * x).cos() * (2.0 * PI * y).sin() * f;

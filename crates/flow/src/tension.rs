@@ -9,7 +9,7 @@
 //!
 //! where each column runs from the centre row towards the liquid until the first full
 //! cell (c > 1 - 1e-6) and towards the gas until the first empty one (c < 1e-6), at
-//! most 5 cells each way, so that it crosses the interface once; H is referred to the
+//! most 7 cells each way, so that it crosses the interface once; H is referred to the
 //! centre row (the liquid depth from the full cell minus the steps to it). The walk,
 //! rather than a fixed 7-cell column, lets a height be taken next to a wall or another
 //! interface, and along the long corner columns of diagonal normals in 3-D. With H_x, H_xx, ... central differences
@@ -46,7 +46,7 @@ use crate::grid::Grid;
 const PURE: f64 = 1e-6;
 
 /// Longest half-length of a height column (cells each side of the centre).
-const MAX_HALF: usize = 5;
+const MAX_HALF: usize = 7;
 
 /// How the curvature of each cell was obtained.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -124,7 +124,7 @@ fn dims(g: &Grid) -> usize {
 
 /// Youngs gradient of c at a cell: central differences across the 3^d block,
 /// weighted (1, 2, 1) in the tangential directions (the normal is its negative).
-fn gradient(f: &Fractions, i: [isize; 3], d: usize) -> [f64; 3] {
+pub(crate) fn gradient(f: &Fractions, i: [isize; 3], d: usize) -> [f64; 3] {
     let mut gr = [0.0; 3];
     let zr: &[isize] = if d == 3 { &[-1, 0, 1] } else { &[0] };
     for &dz in zr {

@@ -50,9 +50,12 @@ pub fn static_drop(dims: usize, n: usize, laplace: f64, t_viscous: f64) -> Resul
             [sym, sym, sym, sym, Bc::Periodic, Bc::Periodic],
             [0.5, 0.5, 0.0],
         )
+    } else if dims == 4 {
+        (Grid::new_3d(n, n, n, h), [sym; 6], [0.5, 0.5, 0.5])
     } else {
         (Grid::new_3d(n / 2, n / 2, n / 2, h), [sym; 6], [0.0, 0.0, 0.0])
     };
+    let dims = dims.min(3);
     let fluid = Fluid { rho, mu };
     let mut s = Solver::new(grid, bc, fluid);
     s.set_two_phase(Vof::fill_ball(&grid, centre, r), fluid, fluid);
@@ -116,5 +119,133 @@ pub fn static_drop(dims: usize, n: usize, laplace: f64, t_viscous: f64) -> Resul
         volume_drift: (tp.vof.volume() - vol0) / vol0,
         steps,
         curvature_fallbacks: st.averaged + st.smoothed,
+    })
+}
+
+/// Interface length of a 2-D fraction field: the length of the c = 1/2 contour on
+/// the squares between cell centres (marching squares, linear along the edges). For a
+/// resolved
+/// circle the error is second order in h; summed PLIC segments, which do not join,
+/// underestimate the length by ~3 % at 10 cells per radius.
+pub fn interface_length(grid: &Grid, c: &[f64]) -> f64 {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let mut len = 0.0;
+    for j in 0..ny - 1 {
+        for i in 0..nx - 1 {
+            // square between cell centres (i, j) .. (i + 1, j + 1)
+            let v = [
+                c[grid.c(i, j, 0)],
+                c[grid.c(i + 1, j, 0)],
+                c[grid.c(i + 1, j + 1, 0)],
+                c[grid.c(i, j + 1, 0)],
+            ];
+            let p = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+            let mut pts: Vec<[f64; 2]> = Vec::new();
+            for e in 0..4 {
+                let (a, b) = (v[e] - 0.5, v[(e + 1) % 4] - 0.5);
+                if (a < 0.0) != (b < 0.0) {
+                    let t = a / (a - b);
+                    let (pa, pb) = (p[e], p[(e + 1) % 4]);
+                    pts.push([pa[0] + t * (pb[0] - pa[0]), pa[1] + t * (pb[1] - pa[1])]);
+                }
+            }
+            let d = |x: [f64; 2], y: [f64; 2]| ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt();
+            len += match pts.len() {
+                2 => d(pts[0], pts[1]),
+                // saddle: pair the crossings by the centre value
+                4 => {
+                    let centre = 0.25 * v.iter().sum::<f64>() - 0.5;
+                    if (centre < 0.0) == (v[0] - 0.5 < 0.0) {
+                        d(pts[0], pts[1]) + d(pts[2], pts[3])
+                    } else {
+                        d(pts[0], pts[3]) + d(pts[1], pts[2])
+                    }
+                }
+                _ => 0.0,
+            } * grid.h;
+        }
+    }
+    len
+}
+
+/// Benchmark quantities of the rising bubble over time.
+#[derive(Debug, Clone)]
+pub struct RisingBubble {
+    /// Cells per unit length (1/h).
+    pub n: usize,
+    /// (t, circularity, centre of mass y_c, rise velocity v_c) at every step.
+    pub series: Vec<[f64; 4]>,
+    /// Smallest circularity and its time.
+    pub c_min: (f64, f64),
+    /// Largest rise velocity and its time.
+    pub v_max: (f64, f64),
+    /// Centre of mass at t = 3.
+    pub y_c_end: f64,
+    /// Relative change of the liquid volume.
+    pub volume_drift: f64,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// Hysing et al. (2009) test case 1: a bubble (rho 100, mu 1) of radius 0.25 at
+/// (0.5, 0.5) in [0, 1] x [0, 2] filled with liquid (rho 1000, mu 10), sigma = 24.5,
+/// g = 0.98, no slip at the top and bottom, free slip on the sides, to t = `t_end`
+/// (3 in the benchmark). `n` cells per unit length.
+pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
+    let h = 1.0 / n as f64;
+    let grid = Grid::new_2d(n, 2 * n, h);
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let fs = Bc::FreeSlip;
+    let bc = [fs, fs, wall, wall, Bc::Periodic, Bc::Periodic];
+    let liquid = Fluid { rho: 1000.0, mu: 10.0 };
+    let gas = Fluid { rho: 100.0, mu: 1.0 };
+    let mut s = Solver::new(grid, bc, liquid);
+    let ball = Vof::fill_ball(&grid, [0.5, 0.5, 0.0], 0.25);
+    s.set_two_phase(ball.iter().map(|b| 1.0 - b).collect(), liquid, gas);
+    s.set_surface_tension(24.5);
+    s.body = [0.0, -0.98, 0.0];
+    s.control.poisson_tol = 1e-9;
+    let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    let measure = |s: &Solver| -> [f64; 4] {
+        let c = &s.two_phase.as_ref().expect("two-phase").vof.c;
+        let (mut area, mut ym, mut vm) = (0.0, 0.0, 0.0);
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let b = 1.0 - c[grid.c(i, j, 0)].clamp(0.0, 1.0);
+                let v = 0.5 * (s.vel.y[grid.fy(i, j, 0)] + s.vel.y[grid.fy(i, j + 1, 0)]);
+                area += b;
+                ym += b * (j as f64 + 0.5) * h;
+                vm += b * v;
+            }
+        }
+        let perimeter = interface_length(&grid, c);
+        let area_m = area * h * h;
+        let circ = 2.0 * (std::f64::consts::PI * area_m).sqrt() / perimeter;
+        [s.t, circ, ym / area, vm / area]
+    };
+    let mut series = vec![measure(&s)];
+    let mut steps = 0;
+    while s.t < t_end * (1.0 - 1e-12) {
+        let dt = s.stable_dt().min(t_end - s.t);
+        s.step(dt)?;
+        steps += 1;
+        series.push(measure(&s));
+    }
+    let c_min = series
+        .iter()
+        .fold((f64::INFINITY, 0.0), |m, r| if r[1] < m.0 { (r[1], r[0]) } else { m });
+    let v_max = series
+        .iter()
+        .fold((f64::NEG_INFINITY, 0.0), |m, r| if r[3] > m.0 { (r[3], r[0]) } else { m });
+    let y_c_end = series.last().map_or(0.0, |r| r[2]);
+    let vol1 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    Ok(RisingBubble {
+        n,
+        series,
+        c_min,
+        v_max,
+        y_c_end,
+        volume_drift: (vol1 - vol0) / vol0,
+        steps,
     })
 }

@@ -1,0 +1,15 @@
+//! Hysing test case 1: `cargo run --release -p flow --example bubble N [T_END]`
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let n: usize = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(40);
+    let t_end: f64 = a.get(2).and_then(|s| s.parse().ok()).unwrap_or(3.0);
+    let t = std::time::Instant::now();
+    let r = flow::cases::rising_bubble(n, t_end).unwrap();
+    for row in r.series.iter().step_by((r.series.len() / 12).max(1)) {
+        println!("t={:.3} circ={:.4} yc={:.4} vc={:.4}", row[0], row[1], row[2], row[3]);
+    }
+    println!(
+        "n={n} steps={} c_min={:.4} at {:.3} v_max={:.4} at {:.3} y_c(end)={:.4} drift={:.1e} wall={:.1}s",
+        r.steps, r.c_min.0, r.c_min.1, r.v_max.0, r.v_max.1, r.y_c_end, r.volume_drift, t.elapsed().as_secs_f64()
+    );
+}
