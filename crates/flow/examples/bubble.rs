@@ -6,7 +6,10 @@ fn main() {
     let t = std::time::Instant::now();
     let r = flow::cases::rising_bubble(n, t_end).unwrap();
     for row in r.series.iter().step_by((r.series.len() / 12).max(1)) {
-        println!("t={:.3} circ={:.4} yc={:.4} vc={:.4}", row[0], row[1], row[2], row[3]);
+        println!(
+            "t={:.3} circ={:.4} yc={:.4} vc={:.4}",
+            row[0], row[1], row[2], row[3]
+        );
     }
     println!(
         "n={n} steps={} c_min={:.4} at {:.3} v_max={:.4} at {:.3} y_c(end)={:.4} drift={:.1e} wall={:.1}s",

@@ -3,7 +3,13 @@ fn main() {
     let a: Vec<String> = std::env::args().collect();
     let get = |i: usize, d: f64| a.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let t = std::time::Instant::now();
-    let r = flow::cases::static_drop(get(1, 2.0) as usize, get(2, 32.0) as usize, get(3, 12000.0), get(4, 0.1)).unwrap();
+    let r = flow::cases::static_drop(
+        get(1, 2.0) as usize,
+        get(2, 32.0) as usize,
+        get(3, 12000.0),
+        get(4, 0.1),
+    )
+    .unwrap();
     for (t, u) in r.history.iter().step_by((r.history.len() / 10).max(1)) {
         println!("t={t:.4} u={u:.3e}");
     }

@@ -338,7 +338,26 @@ impl Level {
                                 f[a] = ci[a] * r[a];
                                 f[t1] = ci[t1] * r[t1] + p;
                                 f[t2] = ci[t2] * r[t2] + q;
-                                sum += self.beta[a][fidx(&n, a, f[0], f[1], f[2])];
+                                let b = |m: usize| {
+                                    let mut g = f;
+                                    g[a] = m;
+                                    self.beta[a][fidx(&n, a, g[0], g[1], g[2])]
+                                };
+                                let m = f[a];
+                                let val = if r[a] == 2 && m > 0 && m < n[a] {
+                                    // Series resistance between the coarse centres:
+                                    // the two half-paths, each the mean of its faces.
+                                    let lo = 0.5 * (b(m - 1) + b(m));
+                                    let hi = 0.5 * (b(m) + b(m + 1));
+                                    if lo > 0.0 && hi > 0.0 {
+                                        2.0 * lo * hi / (lo + hi)
+                                    } else {
+                                        0.0
+                                    }
+                                } else {
+                                    b(m)
+                                };
+                                sum += val;
                                 cnt += 1.0;
                             }
                         }

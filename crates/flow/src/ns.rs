@@ -234,7 +234,12 @@ impl Solver {
         }
     }
 
-    pub(crate) fn build_mg(g: &Grid, bc: &[Bc; 6], open: &FaceFields, rho: &FaceFields) -> Multigrid {
+    pub(crate) fn build_mg(
+        g: &Grid,
+        bc: &[Bc; 6],
+        open: &FaceFields,
+        rho: &FaceFields,
+    ) -> Multigrid {
         let b =
             |o: &Vec<f64>, r: &Vec<f64>| o.iter().zip(r).map(|(o, r)| o / r).collect::<Vec<f64>>();
         let beta = [
@@ -355,7 +360,11 @@ impl Solver {
     /// Runs `f(a, idx, value)` on every face of every component of `out`, in parallel
     /// over rows (at least ~16k faces per task). The one loop over faces that the
     /// momentum right-hand side, the viscous operator and the projection share.
-    pub(crate) fn for_each_face(&self, out: &mut FaceFields, f: impl Fn(usize, [usize; 3], &mut f64) + Sync) {
+    pub(crate) fn for_each_face(
+        &self,
+        out: &mut FaceFields,
+        f: impl Fn(usize, [usize; 3], &mut f64) + Sync,
+    ) {
         let n = self.n();
         for a in 0..self.dims() {
             let mut nf = n;

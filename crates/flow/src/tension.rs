@@ -23,8 +23,9 @@
 //! and only its second derivatives enter linearly). The heights converge at second
 //! order in h.
 //!
-//! **Fall-backs**, in order: the other axes (by decreasing normal component); the mean
-//! of the height-function curvatures of the interfacial neighbours in the 3^d block;
+//! **Fall-backs**, in order: the other axes (by decreasing normal component); for a
+//! full or empty cell, none (its faces take the interfacial neighbour's curvature);
+//! the mean of the height-function curvatures of the neighbours in the 3^d block;
 //! the divergence of the normal of a (1-2-1)-smoothed fraction (first order, rare).
 //! Which one each cell used is counted in [`CurvatureStats`].
 //!
@@ -267,6 +268,13 @@ pub fn curvature(g: &Grid, bc: &[Bc; 6], c: &[f64]) -> Curvature {
             continue;
         }
         let i = idx_of(id);
+        let ci = c[id];
+        if ci <= PURE || ci >= 1.0 - PURE {
+            // A full or empty cell next to the interface without heights of its own
+            // leaves its faces to the interfacial neighbour's curvature.
+            has[id] = false;
+            continue;
+        }
         let (mut sum, mut cnt) = (0.0, 0usize);
         let zr: &[isize] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
         for dz in zr {

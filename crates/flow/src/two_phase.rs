@@ -162,14 +162,13 @@ impl Solver {
             }
             let mut e_b = [0isize; 3];
             e_b[b] = 1;
-            let ub = |d: [isize; 3]| {
-                self.vel_at(v, b, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]])
-            };
+            let ub =
+                |d: [isize; 3]| self.vel_at(v, b, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
             let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
             let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
             // edge at +1/2 e_b: cells idx, idx - e_a, idx + e_b, idx + e_b - e_a
-            let mu_hi = 0.25
-                * (cell([0; 3]) + cell(neg(e_a)) + cell(e_b) + cell(add(e_b, neg(e_a))));
+            let mu_hi =
+                0.25 * (cell([0; 3]) + cell(neg(e_a)) + cell(e_b) + cell(add(e_b, neg(e_a))));
             let mu_lo = 0.25
                 * (cell([0; 3]) + cell(neg(e_a)) + cell(neg(e_b)) + cell(add(neg(e_b), neg(e_a))));
             let hi = (ua(e_b) - u0) / h + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
@@ -181,7 +180,12 @@ impl Solver {
 
     /// Time derivatives (R, M) of face density and momentum for velocity v and
     /// density rho.
-    fn two_phase_rhs(&self, v: &FaceFields, rho: &FaceFields, mat: &Materials) -> (FaceFields, FaceFields) {
+    fn two_phase_rhs(
+        &self,
+        v: &FaceFields,
+        rho: &FaceFields,
+        mat: &Materials,
+    ) -> (FaceFields, FaceFields) {
         let n = self.n();
         let h = self.grid.h;
         let dims = self.dims();
@@ -208,7 +212,8 @@ impl Solver {
                 }
                 let f = Self::fi(&n, a, idx);
                 let r = Self::comp(rho, a)[f];
-                let mut acc = -div / h + self.stress_divergence(v, &mat.mu, a, ii) + r * self.body[a];
+                let mut acc =
+                    -div / h + self.stress_divergence(v, &mat.mu, a, ii) + r * self.body[a];
                 if let Some(k) = &mat.kappa {
                     let mut lo = idx;
                     lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
@@ -283,7 +288,8 @@ impl Solver {
         // stage 2 and the Heun combination
         let (r1, q1) = self.two_phase_rhs(&v1, &rho1, &mat);
         let half = |x: &FaceFields, y: &FaceFields| {
-            let f = |p: &Vec<f64>, q: &Vec<f64>| p.iter().zip(q).map(|(a, b)| 0.5 * (a + b)).collect();
+            let f =
+                |p: &Vec<f64>, q: &Vec<f64>| p.iter().zip(q).map(|(a, b)| 0.5 * (a + b)).collect();
             FaceFields {
                 x: f(&x.x, &y.x),
                 y: f(&x.y, &y.y),

@@ -36,7 +36,12 @@ pub struct StaticDrop {
 /// Laplace number, at rest at t = 0 (Popinet 2009, section 5.1). 2-D: the unit box
 /// with the drop at its centre; 3-D: one octant (symmetry planes through the centre),
 /// the box [0, 0.5]^3. `n` cells per unit length, run to `t_viscous` D^2 / mu.
-pub fn static_drop(dims: usize, n: usize, laplace: f64, t_viscous: f64) -> Result<StaticDrop, FlowError> {
+pub fn static_drop(
+    dims: usize,
+    n: usize,
+    laplace: f64,
+    t_viscous: f64,
+) -> Result<StaticDrop, FlowError> {
     let d = 0.8;
     let r = 0.5 * d;
     let sigma = 1.0;
@@ -53,7 +58,11 @@ pub fn static_drop(dims: usize, n: usize, laplace: f64, t_viscous: f64) -> Resul
     } else if dims == 4 {
         (Grid::new_3d(n, n, n, h), [sym; 6], [0.5, 0.5, 0.5])
     } else {
-        (Grid::new_3d(n / 2, n / 2, n / 2, h), [sym; 6], [0.0, 0.0, 0.0])
+        (
+            Grid::new_3d(n / 2, n / 2, n / 2, h),
+            [sym; 6],
+            [0.0, 0.0, 0.0],
+        )
     };
     let dims = dims.min(3);
     let fluid = Fluid { rho, mu };
@@ -91,8 +100,15 @@ pub fn static_drop(dims: usize, n: usize, laplace: f64, t_viscous: f64) -> Resul
     for k in 0..grid.nz {
         for j in 0..grid.ny {
             for i in 0..grid.nx {
-                let x = [(i as f64 + 0.5) * h, (j as f64 + 0.5) * h, (k as f64 + 0.5) * h];
-                let dist = (0..dims).map(|a| (x[a] - centre[a]).powi(2)).sum::<f64>().sqrt();
+                let x = [
+                    (i as f64 + 0.5) * h,
+                    (j as f64 + 0.5) * h,
+                    (k as f64 + 0.5) * h,
+                ];
+                let dist = (0..dims)
+                    .map(|a| (x[a] - centre[a]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 let p = s.p[grid.c(i, j, k)];
                 if dist < r - 3.0 * h {
                     pin += p;
@@ -122,22 +138,33 @@ pub fn static_drop(dims: usize, n: usize, laplace: f64, t_viscous: f64) -> Resul
     })
 }
 
-/// Interface length of a 2-D fraction field: the length of the c = 1/2 contour on
-/// the squares between cell centres (marching squares, linear along the edges). For a
-/// resolved
-/// circle the error is second order in h; summed PLIC segments, which do not join,
-/// underestimate the length by ~3 % at 10 cells per radius.
+/// Interface length of a 2-D fraction field: the length of the c = 1/2 contour of the
+/// fraction averaged to the cell corners (marching squares, linear along the cell
+/// edges). For a circle the error is second order (0.25 %, 0.05 %, 0.008 % at 10, 20,
+/// 40 cells per radius); the same contour on the raw cell values keeps a ~0.3 % bias
+/// (the staircase of a sharp field), and summed PLIC segments, which do not join,
+/// underestimate the length by ~3 %.
 pub fn interface_length(grid: &Grid, c: &[f64]) -> f64 {
     let (nx, ny) = (grid.nx, grid.ny);
+    // corner values: the mean of the (up to four) cells around each corner
+    let corner = |i: usize, j: usize| -> f64 {
+        let (mut s, mut w) = (0.0, 0.0);
+        for (di, dj) in [(0usize, 0usize), (1, 0), (0, 1), (1, 1)] {
+            if i + di >= 1 && i + di <= nx && j + dj >= 1 && j + dj <= ny {
+                s += c[grid.c(i + di - 1, j + dj - 1, 0)];
+                w += 1.0;
+            }
+        }
+        s / w
+    };
     let mut len = 0.0;
-    for j in 0..ny - 1 {
-        for i in 0..nx - 1 {
-            // square between cell centres (i, j) .. (i + 1, j + 1)
+    for j in 0..ny {
+        for i in 0..nx {
             let v = [
-                c[grid.c(i, j, 0)],
-                c[grid.c(i + 1, j, 0)],
-                c[grid.c(i + 1, j + 1, 0)],
-                c[grid.c(i, j + 1, 0)],
+                corner(i, j),
+                corner(i + 1, j),
+                corner(i + 1, j + 1),
+                corner(i, j + 1),
             ];
             let p = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
             let mut pts: Vec<[f64; 2]> = Vec::new();
@@ -149,7 +176,8 @@ pub fn interface_length(grid: &Grid, c: &[f64]) -> f64 {
                     pts.push([pa[0] + t * (pb[0] - pa[0]), pa[1] + t * (pb[1] - pa[1])]);
                 }
             }
-            let d = |x: [f64; 2], y: [f64; 2]| ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt();
+            let d =
+                |x: [f64; 2], y: [f64; 2]| ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt();
             len += match pts.len() {
                 2 => d(pts[0], pts[1]),
                 // saddle: pair the crossings by the centre value
@@ -197,8 +225,14 @@ pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
     let wall = Bc::Wall { velocity: [0.0; 3] };
     let fs = Bc::FreeSlip;
     let bc = [fs, fs, wall, wall, Bc::Periodic, Bc::Periodic];
-    let liquid = Fluid { rho: 1000.0, mu: 10.0 };
-    let gas = Fluid { rho: 100.0, mu: 1.0 };
+    let liquid = Fluid {
+        rho: 1000.0,
+        mu: 10.0,
+    };
+    let gas = Fluid {
+        rho: 100.0,
+        mu: 1.0,
+    };
     let mut s = Solver::new(grid, bc, liquid);
     let ball = Vof::fill_ball(&grid, [0.5, 0.5, 0.0], 0.25);
     s.set_two_phase(ball.iter().map(|b| 1.0 - b).collect(), liquid, gas);
@@ -231,12 +265,20 @@ pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
         steps += 1;
         series.push(measure(&s));
     }
-    let c_min = series
-        .iter()
-        .fold((f64::INFINITY, 0.0), |m, r| if r[1] < m.0 { (r[1], r[0]) } else { m });
-    let v_max = series
-        .iter()
-        .fold((f64::NEG_INFINITY, 0.0), |m, r| if r[3] > m.0 { (r[3], r[0]) } else { m });
+    let c_min = series.iter().fold((f64::INFINITY, 0.0), |m, r| {
+        if r[1] < m.0 {
+            (r[1], r[0])
+        } else {
+            m
+        }
+    });
+    let v_max = series.iter().fold((f64::NEG_INFINITY, 0.0), |m, r| {
+        if r[3] > m.0 {
+            (r[3], r[0])
+        } else {
+            m
+        }
+    });
     let y_c_end = series.last().map_or(0.0, |r| r[2]);
     let vol1 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     Ok(RisingBubble {
@@ -248,4 +290,34 @@ pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
         volume_drift: (vol1 - vol0) / vol0,
         steps,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_perimeter_converges_at_second_order() {
+        let mut errs = Vec::new();
+        for n in [20usize, 40, 80] {
+            let g = Grid::new_2d(n, 2 * n, 1.0 / n as f64);
+            let c = Vof::fill_ball(&g, [0.5, 0.5, 0.0], 0.25);
+            let l = interface_length(&g, &c);
+            errs.push((l / (2.0 * std::f64::consts::PI * 0.25) - 1.0).abs());
+        }
+        assert!(errs[2] < 1e-3, "{errs:?}");
+        assert!(
+            errs[1] / errs[2] > 3.0 && errs[0] / errs[1] > 3.0,
+            "{errs:?}"
+        );
+    }
+
+    #[test]
+    fn static_drop_2d_small_stays_at_rest() {
+        // D/h = 12.8, La = 120, 0.2 viscous times: currents already well below 1e-6
+        let r = static_drop(2, 16, 120.0, 0.2).unwrap();
+        assert!(r.u_max_scaled < 1e-6, "{r:?}");
+        assert!(r.jump_rel_error.abs() < 0.03, "{r:?}");
+        assert!(r.volume_drift.abs() < 1e-12);
+    }
 }
