@@ -81,6 +81,10 @@ enum Command {
         /// Small versions (as the test suite runs them).
         #[arg(long)]
         quick: bool,
+        /// Run one flow case only and write OUT/NAME.md (and its plot) instead of the
+        /// report: static-drop, rising-bubble or dam-break.
+        #[arg(long, value_name = "NAME")]
+        only: Option<String>,
     },
     /// Time the default run and the scenario-2 sweep (medians of repeats).
     Bench {
@@ -167,9 +171,10 @@ fn real_main(cli: Cli) -> Result<()> {
             let c = load_case(case.as_deref())?;
             coil::report(&c, &out)?;
         }
-        Command::Validate { out, quick } => {
-            validate::run(&out, quick)?;
-        }
+        Command::Validate { out, quick, only } => match only {
+            Some(name) => validate::run_one(&out, &name, quick)?,
+            None => validate::run(&out, quick)?,
+        },
         Command::Sweep { which, out, jobs } => {
             if let Some(j) = jobs {
                 rayon::ThreadPoolBuilder::new()

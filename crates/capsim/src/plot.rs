@@ -33,7 +33,7 @@ pub struct Panel {
     pub ylabel: String,
     /// Curves.
     pub series: Vec<Series>,
-    /// Draw markers instead of lines.
+    /// Draw markers instead of lines (one-point series always get a marker).
     pub markers: bool,
 }
 
@@ -116,7 +116,8 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
             for (i, s) in panel.series.iter().enumerate() {
                 let c = colors[i % colors.len()];
                 let style = ShapeStyle::from(&c).stroke_width(2);
-                let anno = if panel.markers {
+                // a one-point series (a reference value) is always a marker
+                let anno = if panel.markers || s.points.len() == 1 {
                     chart
                         .draw_series(PointSeries::of_element(
                             s.points.iter().copied(),

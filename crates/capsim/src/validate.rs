@@ -108,22 +108,9 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
         let (l1, drift, bound) = flow::cases::single_vortex(n);
         let _ = writeln!(s, "| {n}^2 | {l1:.3e} | {drift:.1e} | {bound:.1e} |");
     }
-    let nd = if quick { 8 } else { 16 };
-    let d = flow::cases::dam_break(nd, 0.0)?;
-    let d2 = flow::cases::dam_break(nd, 0.175)?;
-    let _ = writeln!(
-        s,
-        "\n### `dam-break` (experimental two-phase path): Martin & Moyce (1952)\n\n\
-         {nd} cells per column width a, 4a x 4a box, water/air (density ratio 833), free-slip walls, first-order \
-         upwind momentum, VOF-advected density. Largest front error for T <= 2.5: **{:.1} %** with no time shift, \
-         {:.1} % with the customary +0.175 shift of the simulated T (target 5 %: NOT MET). Liquid volume drift \
-         {:.1e}. With the average-restriction V-cycle the pressure solve diverged at 32 cells per a; the \
-         symmetric V-cycle (now the two-phase default) runs it, with a front error of 13.5 % (first session). \
-         The two-phase path is not ready (docs/STATUS.md).\n",
-        100.0 * d.max_rel_error,
-        100.0 * d2.max_rel_error,
-        d.volume_drift
-    );
+    dam_break_section(s, quick)?;
+    static_drop_section(s, quick)?;
+    bubble_section(s, figs, quick)?;
     let _ =
         writeln!(
         s,
@@ -136,11 +123,177 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
         }
     }
     let _ = writeln!(s, "\nBasilisk's published multigrid figure is about 1.5e6 points/s/core/V-cycle; `capsim bench` adds 128^3.\n");
+    Ok(())
+}
+
+/// The flow cases that `capsim validate --only NAME` runs on their own.
+pub const FLOW_CASES: [&str; 3] = ["static-drop", "rising-bubble", "dam-break"];
+
+/// Runs one flow case and writes `dir/NAME.md` (plots under `dir/validation/`).
+pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
+    let figs = dir.join("validation");
+    std::fs::create_dir_all(&figs)?;
+    let mut s = String::new();
+    match name {
+        "static-drop" => static_drop_section(&mut s, quick)?,
+        "rising-bubble" => bubble_section(&mut s, &figs, quick)?,
+        "dam-break" => dam_break_section(&mut s, quick)?,
+        other => bail!(
+            "validate --only: unknown case '{other}'; allowed: {}",
+            FLOW_CASES.join(", ")
+        ),
+    }
+    let path = dir.join(format!("{name}.md"));
+    write_atomic(&path, s.as_bytes())?;
+    print!("{s}");
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+/// Dam break against Martin & Moyce.
+fn dam_break_section(s: &mut String, quick: bool) -> Result<()> {
+    let nd = if quick { 8 } else { 16 };
+    let d = flow::cases::dam_break(nd, 0.0)?;
+    let d2 = flow::cases::dam_break(nd, 0.175)?;
     let _ = writeln!(
         s,
-        "\nNot yet implemented from issue 3: momentum transport consistent with the VOF fluxes, surface tension, \
-         static drop, rising bubble, and a dam break that meets its target.\n"
+        "\n### `dam-break`: Martin & Moyce (1952)\n\n\
+         {nd} cells per column width a, 4a x 4a box, water/air (density ratio 833), no-slip floor, free-slip \
+         elsewhere; consistent mass-momentum transport (`flow::two_phase`). Front: the last liquid cell of the \
+         bottom row, filled by its fraction. Largest front error for T <= 2.5: **{:.1} %** with no time shift, \
+         **{:.1} %** with the customary +0.175 shift of the simulated T (target 5 %: NOT MET; 8.6 % at 32 cells \
+         per a, measured with `cargo run --release -p flow --example dambreak 32 0.175`). The simulated front \
+         runs ahead of the experiment around T = 1.2 (Z 1.54-1.57 against 1.44) and is within 3 % after T = 1.8. \
+         Liquid volume drift {:.1e}.\n",
+        100.0 * d.max_rel_error,
+        100.0 * d2.max_rel_error,
+        d.volume_drift
     );
+    Ok(())
+}
+
+/// Static drop (Popinet 2009): Laplace jump and parasitic currents, 2-D and 3-D.
+fn static_drop_section(s: &mut String, quick: bool) -> Result<()> {
+    let _ = writeln!(
+        s,
+        "### `static-drop`: Laplace law and parasitic currents (Popinet 2009)\n\n\
+         D = 0.8, sigma = 1, rho = 1 in both phases, mu from the Laplace number La = sigma rho D / mu^2; 2-D in \
+         the unit box, 3-D in one octant with symmetry planes through the centre. Height-function curvature, \
+         balanced-force surface tension. Targets: jump within 1 %, max|u| sqrt(D/sigma) <= 1e-6 after \
+         t = D^2/mu.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| dims | D/h | La | t mu / D^2 | steps | Laplace jump error | max abs(u) sqrt(D/sigma) | volume drift | cells without heights |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let runs: &[(usize, usize, f64, f64)] = if quick {
+        &[(2, 16, 120.0, 0.2), (3, 16, 120.0, 0.2)]
+    } else {
+        &[
+            (2, 16, 1200.0, 1.0),
+            (2, 32, 1200.0, 1.0),
+            (3, 16, 120.0, 1.0),
+            (3, 32, 120.0, 1.0),
+        ]
+    };
+    for &(dims, n, la, t) in runs {
+        let r = flow::cases::static_drop(dims, n, la, t)?;
+        let _ = writeln!(
+            s,
+            "| {dims} | {:.1} | {la} | {t} | {} | {:+.2} % | {:.1e} | {:.1e} | {} |",
+            r.diameter_cells,
+            r.steps,
+            100.0 * r.jump_rel_error,
+            r.u_max_scaled,
+            r.volume_drift,
+            r.curvature_fallbacks
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nThe currents decay as the interface relaxes to the shape of uniform discrete curvature. The 3-D \
+         jump error at D/h = 12.8 (6.4 cells per radius) is the height functions' coarse-grid error.\n"
+    );
+    Ok(())
+}
+
+/// Hysing et al. (2009) test case 1 on a grid sequence.
+fn bubble_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
+    use crate::plot::{draw, Panel, Series};
+    let (c_ref, tc_ref, v_ref, tv_ref, y_ref) = (0.9013, 1.9, 0.2417, 0.9213, 1.0813);
+    let _ = writeln!(
+        s,
+        "### `rising-bubble`: Hysing et al. (2009) test case 1\n\n\
+         [0, 1] x [0, 2], bubble radius 0.25 at (0.5, 0.5), rho 1000/100, mu 10/1, sigma 24.5, g 0.98, no slip at \
+         top and bottom, free slip at the sides, t = 3. Reference: TP2D (finest grid). Circularity from the \
+         perimeter of the c = 1/2 contour (corner-averaged marching squares, 0.05 % at 80 cells). Target: each \
+         quantity within 0.5 % on the finest grid, converging.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| cells per unit | steps | c_min (t) | error | v_max (t) | error | y_c(3) | error | volume drift |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let _ = writeln!(
+        s,
+        "| TP2D reference | | {c_ref} ({tc_ref}) | | {v_ref} ({tv_ref}) | | {y_ref} | | |"
+    );
+    let ns: &[usize] = if quick { &[20] } else { &[20, 40, 80] };
+    let mut circ = Vec::new();
+    let mut vel = Vec::new();
+    for &n in ns {
+        let r = flow::cases::rising_bubble(n, 3.0)?;
+        let e = |x: f64, r: f64| format!("{:+.2} %", 100.0 * (x / r - 1.0));
+        let _ = writeln!(
+            s,
+            "| {n} | {} | {:.4} ({:.3}) | {} | {:.4} ({:.3}) | {} | {:.4} | {} | {:.1e} |",
+            r.steps,
+            r.c_min.0,
+            r.c_min.1,
+            e(r.c_min.0, c_ref),
+            r.v_max.0,
+            r.v_max.1,
+            e(r.v_max.0, v_ref),
+            r.y_c_end,
+            e(r.y_c_end, y_ref),
+            r.volume_drift
+        );
+        circ.push(Series {
+            label: format!("h = 1/{n}"),
+            points: r.series.iter().map(|q| (q[0], q[1])).collect(),
+        });
+        vel.push(Series {
+            label: format!("h = 1/{n}"),
+            points: r.series.iter().map(|q| (q[0], q[3])).collect(),
+        });
+    }
+    circ.push(Series {
+        label: "TP2D c_min".into(),
+        points: vec![(tc_ref, c_ref)],
+    });
+    vel.push(Series {
+        label: "TP2D v_max".into(),
+        points: vec![(tv_ref, v_ref)],
+    });
+    draw(
+        &figs.join("rising_bubble.png"),
+        &[
+            Panel {
+                title: "circularity".into(),
+                xlabel: "t".into(),
+                ylabel: "c".into(),
+                series: circ,
+                markers: false,
+            },
+            Panel {
+                title: "rise velocity".into(),
+                xlabel: "t".into(),
+                ylabel: "v_c".into(),
+                series: vel,
+                markers: false,
+            },
+        ],
+    )?;
+    let _ = writeln!(s, "\n![rising bubble](validation/rising_bubble.png)\n");
     Ok(())
 }
 

@@ -320,4 +320,23 @@ mod tests {
         assert!(r.jump_rel_error.abs() < 0.03, "{r:?}");
         assert!(r.volume_drift.abs() < 1e-12);
     }
+
+    /// The coarsest grid of the Hysing sequence (h = 1/20, ~1 s): the rise velocity
+    /// and the final height are already within 2 % and 1 % of TP2D, the liquid
+    /// volume is conserved.
+    #[test]
+    fn rising_bubble_coarse_grid_near_reference() {
+        let r = rising_bubble(20, 3.0).unwrap();
+        assert!((r.v_max.0 / 0.2417 - 1.0).abs() < 0.02, "{:?}", r.v_max);
+        assert!((r.y_c_end / 1.0813 - 1.0).abs() < 0.01, "{}", r.y_c_end);
+        assert!((r.v_max.1 - 0.9213).abs() < 0.05, "{:?}", r.v_max);
+        assert!(r.volume_drift.abs() < 1e-10, "{}", r.volume_drift);
+    }
+
+    #[test]
+    fn static_drop_3d_octant_small_stays_at_rest() {
+        let r = static_drop(3, 16, 120.0, 0.2).unwrap();
+        assert!(r.u_max_scaled < 1e-5, "{r:?}");
+        assert!(r.volume_drift.abs() < 1e-12);
+    }
 }
