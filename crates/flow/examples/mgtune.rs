@@ -1,4 +1,5 @@
-//! Multigrid probe on the density-ratio-1000 problem:
+//! Multigrid probe on the density-ratio-1000 problem (env SYM=1: symmetric V-cycle,
+//! CONST=1: constant prolongation, HIST=1: residual cut of every iteration):
 //! `cargo run --release -p flow --example mgtune N SWEEPS`
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -6,10 +7,22 @@ fn main() {
     let sweeps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2);
     let (mut mg, b) = flow::cases::density_ratio_poisson(n);
     mg.sweeps = sweeps;
+    mg.symmetric = std::env::var("SYM").is_ok();
+    if std::env::var("CONST").is_ok() {
+        mg.prolongation = flow::multigrid::Prolongation::Constant;
+    }
     let mut p = vec![0.0; b.len()];
     let t = std::time::Instant::now();
     let s = mg.solve(&mut p, &b, 1e-10, 100).unwrap();
     let f = (s.history[0] / s.history.last().unwrap()).powf(1.0 / s.iterations as f64);
+    if std::env::var("HIST").is_ok() {
+        let h: Vec<String> = s
+            .history
+            .windows(2)
+            .map(|w| format!("{:.1}", w[0] / w[1]))
+            .collect();
+        println!("{}", h.join(" "));
+    }
     let m = s.history.len();
     let tail = (s.history[m - 6] / s.history[m - 1]).powf(0.2);
     println!(

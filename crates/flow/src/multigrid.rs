@@ -603,7 +603,8 @@ impl Multigrid {
             }
             return;
         }
-        for s in 0..self.sweeps {
+        let sweeps = self.sweeps;
+        for s in 0..sweeps {
             lev.smooth(x, b, s % 2);
         }
         let mut r = vec![0.0; lev.cells()];
@@ -614,7 +615,7 @@ impl Multigrid {
         let mut ec = vec![0.0; c.cells()];
         self.vcycle(l + 1, &mut ec, &rc);
         Self::prolong_add(lev, c, &ec, x, self.prolongation == Prolongation::Constant);
-        for s in 0..self.sweeps {
+        for s in 0..sweeps {
             lev.smooth(x, b, 1 - s % 2);
         }
     }
