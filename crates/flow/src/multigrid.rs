@@ -236,6 +236,23 @@ impl Level {
     #[inline]
     fn offdiag(&self, p: &[f64], i: usize, j: usize, k: usize) -> f64 {
         let h2 = self.h * self.h;
+        let n = &self.n;
+        let three = self.dims() == 3;
+        // Interior cells: every neighbour exists, index the faces directly.
+        if i > 0 && i + 1 < n[0] && j > 0 && j + 1 < n[1] && (!three || (k > 0 && k + 1 < n[2])) {
+            let c = cidx(n, i, j, k);
+            let fx = fidx(n, 0, i, j, k);
+            let fy = fidx(n, 1, i, j, k);
+            let (bx, by) = (&self.beta[0], &self.beta[1]);
+            let mut s = bx[fx] * p[c - 1] + bx[fx + 1] * p[c + 1];
+            s += by[fy] * p[c - n[0]] + by[fy + n[0]] * p[c + n[0]];
+            if three {
+                let bz = &self.beta[2];
+                let nxy = n[0] * n[1];
+                s += bz[c] * p[c - nxy] + bz[c + nxy] * p[c + nxy];
+            }
+            return s / h2;
+        }
         let mut s = 0.0;
         for a in 0..self.dims() {
             for side in 0..2 {

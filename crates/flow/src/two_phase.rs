@@ -36,6 +36,7 @@
 use crate::grid::FaceFields;
 use crate::ns::{FlowError, Solver};
 use crate::tension::{self, Curvature};
+use rayon::prelude::*;
 
 /// Koren-limited face value from the upwind-upwind, upwind and downwind values:
 /// q_u + (1/2) minmod(2 d1, (d1 + 2 d2)/3, 2 d2), d1 = q_u - q_uu, d2 = q_d - q_u.
@@ -50,6 +51,50 @@ pub(crate) fn koren(quu: f64, qu: f64, qd: f64) -> f64 {
         .min((d1 + 2.0 * d2).abs() / 3.0)
         .min(2.0 * d2.abs());
     qu + 0.5 * m * d1.signum()
+}
+
+/// A face or cell field copied with two ghost layers in each direction of the grid
+/// (none across a 2-D grid), so that the stencils index it without branching.
+pub(crate) struct Padded {
+    data: Vec<f64>,
+    size: [usize; 3],
+    ghost: [isize; 3],
+}
+
+impl Padded {
+    const G: isize = 2;
+
+    /// Pads a field of `extent` values per axis, taking every value (inside or
+    /// ghost) from `fetch`.
+    fn new(extent: [usize; 3], two_d: bool, fetch: impl Fn([isize; 3]) -> f64) -> Self {
+        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
+        let size = [
+            extent[0] + 2 * ghost[0] as usize,
+            extent[1] + 2 * ghost[1] as usize,
+            extent[2] + 2 * ghost[2] as usize,
+        ];
+        let mut data = Vec::with_capacity(size[0] * size[1] * size[2]);
+        for k in 0..size[2] {
+            for j in 0..size[1] {
+                for i in 0..size[0] {
+                    data.push(fetch([
+                        i as isize - ghost[0],
+                        j as isize - ghost[1],
+                        k as isize - ghost[2],
+                    ]));
+                }
+            }
+        }
+        Self { data, size, ghost }
+    }
+
+    #[inline]
+    fn at(&self, idx: [isize; 3]) -> f64 {
+        let i = (idx[0] + self.ghost[0]) as usize;
+        let j = (idx[1] + self.ghost[1]) as usize;
+        let k = (idx[2] + self.ghost[2]) as usize;
+        self.data[i + self.size[0] * (j + self.size[1] * k)]
+    }
 }
 
 /// Per-step material fields shared by the two stages.
@@ -101,27 +146,20 @@ impl Solver {
     }
 
     /// Mass and momentum fluxes through the control-volume face at +1/2 e_b of face
-    /// idx (component a): (F, F u~).
-    fn cv_flux(
-        &self,
-        v: &FaceFields,
-        rho: &FaceFields,
-        a: usize,
-        b: usize,
-        idx: [isize; 3],
-    ) -> (f64, f64) {
+    /// idx (component a): (F, F u~). `v` and `rho` are the padded components.
+    fn cv_flux(v: &[Padded], rho: &[Padded], a: usize, b: usize, idx: [isize; 3]) -> (f64, f64) {
         let sh = |d: isize| {
             let mut q = idx;
             q[b] += d;
             q
         };
         let u_adv = if b == a {
-            0.5 * (self.vel_at(v, a, idx) + self.vel_at(v, a, sh(1)))
+            0.5 * (v[a].at(idx) + v[a].at(sh(1)))
         } else {
             let q = sh(1);
             let mut qm = q;
             qm[a] -= 1;
-            0.5 * (self.vel_at(v, b, q) + self.vel_at(v, b, qm))
+            0.5 * (v[b].at(q) + v[b].at(qm))
         };
         if u_adv == 0.0 {
             return (0.0, 0.0);
@@ -131,27 +169,19 @@ impl Solver {
         } else {
             (sh(2), sh(1), idx)
         };
-        let r = koren(
-            self.rho_at(rho, a, iuu),
-            self.rho_at(rho, a, iu),
-            self.rho_at(rho, a, id),
-        );
-        let q = koren(
-            self.vel_at(v, a, iuu),
-            self.vel_at(v, a, iu),
-            self.vel_at(v, a, id),
-        );
+        let r = koren(rho[a].at(iuu), rho[a].at(iu), rho[a].at(id));
+        let q = koren(v[a].at(iuu), v[a].at(iu), v[a].at(id));
         let f = u_adv * r;
         (f, f * q)
     }
 
     /// Divergence of the viscous stress mu (grad u + grad u^T), component a, face idx.
-    fn stress_divergence(&self, v: &FaceFields, mu: &[f64], a: usize, idx: [isize; 3]) -> f64 {
+    fn stress_divergence(&self, v: &[Padded], mu: &Padded, a: usize, idx: [isize; 3]) -> f64 {
         let h = self.grid.h;
-        let ua = |d: [isize; 3]| self.vel_at(v, a, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        let ua = |d: [isize; 3]| v[a].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
         let mut e_a = [0isize; 3];
         e_a[a] = 1;
-        let cell = |d: [isize; 3]| self.cell_at(mu, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        let cell = |d: [isize; 3]| mu.at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
         // normal stress: cells idx (high) and idx - e_a (low)
         let u0 = ua([0; 3]);
         let mut s = 2.0 * cell([0; 3]) * (ua(e_a) - u0) / h
@@ -162,8 +192,7 @@ impl Solver {
             }
             let mut e_b = [0isize; 3];
             e_b[b] = 1;
-            let ub =
-                |d: [isize; 3]| self.vel_at(v, b, [idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+            let ub = |d: [isize; 3]| v[b].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
             let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
             let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
             // edge at +1/2 e_b: cells idx, idx - e_a, idx + e_b, idx + e_b - e_a
@@ -190,46 +219,70 @@ impl Solver {
         let h = self.grid.h;
         let dims = self.dims();
         let sigma = self.two_phase.as_ref().map_or(0.0, |t| t.sigma);
+        let two_d = self.grid.is_2d();
+        let ext = |a: usize| {
+            let mut e = n;
+            e[a] += 1;
+            e
+        };
+        let pv: Vec<Padded> = (0..dims)
+            .map(|a| Padded::new(ext(a), two_d, |q| self.vel_at(v, a, q)))
+            .collect();
+        let pr: Vec<Padded> = (0..dims)
+            .map(|a| Padded::new(ext(a), two_d, |q| self.rho_at(rho, a, q)))
+            .collect();
+        let pmu = Padded::new(n, two_d, |q| self.cell_at(&mat.mu, q));
         let mut drho = FaceFields::filled(&self.grid, 0.0);
         let mut dm = FaceFields::filled(&self.grid, 0.0);
-        let rows = |out: &mut FaceFields, mass: bool| {
-            self.for_each_face(out, |a, idx, o| {
-                if !self.is_unknown(a, idx[a]) {
-                    return;
-                }
-                let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
-                let mut div = 0.0;
-                for b in 0..dims {
-                    let mut lo = ii;
-                    lo[b] -= 1;
-                    let (fh, gh) = self.cv_flux(v, rho, a, b, ii);
-                    let (fl, gl) = self.cv_flux(v, rho, a, b, lo);
-                    div += if mass { fh - fl } else { gh - gl };
-                }
-                if mass {
-                    *o = -div / h;
-                    return;
-                }
-                let f = Self::fi(&n, a, idx);
-                let r = Self::comp(rho, a)[f];
-                let mut acc =
-                    -div / h + self.stress_divergence(v, &mat.mu, a, ii) + r * self.body[a];
-                if let Some(k) = &mat.kappa {
-                    let mut lo = idx;
-                    lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
-                    let mut hi = idx;
-                    hi[a] %= n[a];
-                    let (cl, chh) = (
-                        self.grid.c(lo[0], lo[1], lo[2]),
-                        self.grid.c(hi[0], hi[1], hi[2]),
-                    );
-                    acc += tension::face_force(sigma, h, k, &mat.c, cl, chh);
-                }
-                *o = acc;
-            });
+        // (R, M) of one face: both from the same control-volume fluxes.
+        let face = |a: usize, idx: [usize; 3]| -> (f64, f64) {
+            if !self.is_unknown(a, idx[a]) {
+                return (0.0, 0.0);
+            }
+            let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+            let (mut dmass, mut dmom) = (0.0, 0.0);
+            for b in 0..dims {
+                let mut lo = ii;
+                lo[b] -= 1;
+                let (fh, gh) = Self::cv_flux(&pv, &pr, a, b, ii);
+                let (fl, gl) = Self::cv_flux(&pv, &pr, a, b, lo);
+                dmass += fh - fl;
+                dmom += gh - gl;
+            }
+            let f = Self::fi(&n, a, idx);
+            let r = Self::comp(rho, a)[f];
+            let mut acc = -dmom / h + self.stress_divergence(&pv, &pmu, a, ii) + r * self.body[a];
+            if let Some(k) = &mat.kappa {
+                let mut lo = idx;
+                lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
+                let mut hi = idx;
+                hi[a] %= n[a];
+                let (cl, chh) = (
+                    self.grid.c(lo[0], lo[1], lo[2]),
+                    self.grid.c(hi[0], hi[1], hi[2]),
+                );
+                acc += tension::face_force(sigma, h, k, &mat.c, cl, chh);
+            }
+            (-dmass / h, acc)
         };
-        rows(&mut drho, true);
-        rows(&mut dm, false);
+        for a in 0..dims {
+            let nf = ext(a);
+            let (rb, mb) = match a {
+                0 => (&mut drho.x, &mut dm.x),
+                1 => (&mut drho.y, &mut dm.y),
+                _ => (&mut drho.z, &mut dm.z),
+            };
+            rb.par_chunks_mut(nf[0])
+                .zip(mb.par_chunks_mut(nf[0]))
+                .with_min_len(crate::multigrid::min_rows(nf[0]))
+                .enumerate()
+                .for_each(|(row, (rr, mr))| {
+                    let (j, k) = (row % nf[1], row / nf[1]);
+                    for (i, (ro, mo)) in rr.iter_mut().zip(mr.iter_mut()).enumerate() {
+                        (*ro, *mo) = face(a, [i, j, k]);
+                    }
+                });
+        }
         (drho, dm)
     }
 
