@@ -54,6 +54,19 @@ pub fn flow_bench(threads: usize, sizes: &[usize]) -> Result<Vec<String>> {
         }
         let dt = t.elapsed().as_secs_f64();
         lines.push(format!("flow solver, Taylor-Green 256^2, {threads} thread(s): {:.2e} cell-steps/s", (n * n * 10) as f64 / dt));
+        // Two-phase step: Hysing bubble at h = 1/128 (128 x 256), 10 steps.
+        let mut s = flow::cases::rising_bubble_solver(128);
+        let cells = s.grid.cells();
+        let t = Instant::now();
+        for _ in 0..10 {
+            let dt = s.stable_dt();
+            s.step(dt)?;
+        }
+        let dt = t.elapsed().as_secs_f64();
+        lines.push(format!(
+            "two-phase solver (VOF, surface tension, consistent transport), rising bubble 128 x 256, {threads} thread(s): {:.2e} cell-steps/s",
+            (cells * 10) as f64 / dt
+        ));
         Ok(lines)
     })
 }

@@ -2,7 +2,7 @@
 //! `capsim validate` formats them and the test suite runs small versions.
 
 pub mod interfacial;
-pub use interfacial::{rising_bubble, static_drop, RisingBubble, StaticDrop};
+pub use interfacial::{rising_bubble, rising_bubble_solver, static_drop, RisingBubble, StaticDrop};
 
 use crate::bc::Bc;
 use crate::grid::Grid;

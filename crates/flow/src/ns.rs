@@ -306,7 +306,13 @@ impl Solver {
 
     /// As [`Solver::vel_at`] with the given boundary conditions (the implicit viscous
     /// solve applies its operator with homogeneous ones).
-    fn vel_at_bc(&self, bcs: &[Bc; 6], v: &FaceFields, a: usize, idx: [isize; 3]) -> f64 {
+    pub(crate) fn vel_at_bc(
+        &self,
+        bcs: &[Bc; 6],
+        v: &FaceFields,
+        a: usize,
+        idx: [isize; 3],
+    ) -> f64 {
         let n = self.n();
         let mut q = [0usize; 3];
         let mut ghost: Option<(usize, usize)> = None; // (side, interior-mirrored index)
@@ -346,7 +352,7 @@ impl Solver {
     }
 
     /// The boundary conditions with every prescribed velocity set to zero.
-    fn homogeneous_bc(&self) -> [Bc; 6] {
+    pub(crate) fn homogeneous_bc(&self) -> [Bc; 6] {
         self.bc.map(|b| match b {
             Bc::Wall { .. } => Bc::Wall { velocity: [0.0; 3] },
             Bc::Inflow { fraction, .. } => Bc::Inflow {

@@ -215,11 +215,8 @@ pub struct RisingBubble {
     pub steps: usize,
 }
 
-/// Hysing et al. (2009) test case 1: a bubble (rho 100, mu 1) of radius 0.25 at
-/// (0.5, 0.5) in [0, 1] x [0, 2] filled with liquid (rho 1000, mu 10), sigma = 24.5,
-/// g = 0.98, no slip at the top and bottom, free slip on the sides, to t = `t_end`
-/// (3 in the benchmark). `n` cells per unit length.
-pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
+/// The solver of [`rising_bubble`] at t = 0 (also the two-phase benchmark).
+pub fn rising_bubble_solver(n: usize) -> Solver {
     let h = 1.0 / n as f64;
     let grid = Grid::new_2d(n, 2 * n, h);
     let wall = Bc::Wall { velocity: [0.0; 3] };
@@ -239,6 +236,16 @@ pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
     s.set_surface_tension(24.5);
     s.body = [0.0, -0.98, 0.0];
     s.control.poisson_tol = 1e-9;
+    s
+}
+
+/// Hysing et al. (2009) test case 1: a bubble (rho 100, mu 1) of radius 0.25 at
+/// (0.5, 0.5) in [0, 1] x [0, 2] filled with liquid (rho 1000, mu 10), sigma = 24.5,
+/// g = 0.98, no slip at the top and bottom, free slip on the sides, to t = `t_end`
+/// (3 in the benchmark). `n` cells per unit length.
+pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
+    let mut s = rising_bubble_solver(n);
+    let (grid, h) = (s.grid, s.grid.h);
     let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     let measure = |s: &Solver| -> [f64; 4] {
         let c = &s.two_phase.as_ref().expect("two-phase").vof.c;
