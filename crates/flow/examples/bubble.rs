@@ -4,7 +4,9 @@ fn main() {
     let n: usize = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(40);
     let t_end: f64 = a.get(2).and_then(|s| s.parse().ok()).unwrap_or(3.0);
     let t = std::time::Instant::now();
-    let r = flow::cases::rising_bubble(n, t_end).unwrap();
+    let r =
+        flow::cases::interfacial::rising_bubble_with(n, t_end, std::env::var("IMPLICIT").is_ok())
+            .unwrap();
     for row in r.series.iter().step_by((r.series.len() / 12).max(1)) {
         println!(
             "t={:.3} circ={:.4} yc={:.4} vc={:.4}",

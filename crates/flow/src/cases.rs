@@ -206,9 +206,25 @@ pub fn taylor_green_with(g: Grid, bc: [Bc; 6], two_phase: bool) -> Result<f64, F
 /// the MAC Laplacian's eigenvalue of the mode, and the stages average, so one step
 /// multiplies the mode by (1 + b^2) / 2.
 pub fn implicit_viscous_decay(n: usize, ratio: f64, steps: usize) -> Result<(f64, f64), FlowError> {
+    implicit_viscous_decay_with(n, ratio, steps, false)
+}
+
+/// As [`implicit_viscous_decay`], optionally through the two-phase step (both phases
+/// the same fluid, the whole box liquid, stress-form viscosity). That step applies
+/// backward Euler once to the Heun combination, so the prediction is b^steps.
+pub fn implicit_viscous_decay_with(
+    n: usize,
+    ratio: f64,
+    steps: usize,
+    two_phase: bool,
+) -> Result<(f64, f64), FlowError> {
     let g = Grid::new_2d(n, n, 1.0 / n as f64);
     let nu = 1.0;
-    let mut s = Solver::new(g, [Bc::Periodic; 6], Fluid { rho: 1.0, mu: nu });
+    let fluid = Fluid { rho: 1.0, mu: nu };
+    let mut s = Solver::new(g, [Bc::Periodic; 6], fluid);
+    if two_phase {
+        s.set_two_phase(vec![1.0; g.cells()], fluid, fluid);
+    }
     s.control.implicit_viscosity = true;
     let h = g.h;
     let amp = 1e-6;
@@ -231,10 +247,8 @@ pub fn implicit_viscous_decay(n: usize, ratio: f64, steps: usize) -> Result<(f64
     }
     let lambda = 8.0 * nu * (PI * h).sin().powi(2) / (h * h);
     let b = 1.0 / (1.0 + dt * lambda);
-    Ok((
-        s.vel.x[g.fx(n / 4, 0, 0)] / u0,
-        (0.5 * (1.0 + b * b)).powi(steps as i32),
-    ))
+    let per_step = if two_phase { b } else { 0.5 * (1.0 + b * b) };
+    Ok((s.vel.x[g.fx(n / 4, 0, 0)] / u0, per_step.powi(steps as i32)))
 }
 
 /// The projection's Poisson problem for a dense sphere (rho = 1000, radius 1/4) in a
@@ -475,6 +489,18 @@ mod tests {
     fn implicit_viscosity_is_stable_far_beyond_the_explicit_limit() {
         // 50 x the explicit step: the mode decays exactly as the discrete scheme says.
         let (got, expect) = implicit_viscous_decay(32, 50.0, 20).unwrap();
+        assert!(
+            (got - expect).abs() < 1e-6 * expect,
+            "amplitude ratio {got} vs {expect}"
+        );
+    }
+
+    #[test]
+    fn two_phase_implicit_stress_matches_the_discrete_decay() {
+        // The stress-form backward-Euler solve of the two-phase step, 50 x the
+        // explicit step: for a divergence-free mode at constant viscosity the stress
+        // operator is the MAC Laplacian, so one step multiplies the mode by b.
+        let (got, expect) = implicit_viscous_decay_with(32, 50.0, 20, true).unwrap();
         assert!(
             (got - expect).abs() < 1e-6 * expect,
             "amplitude ratio {got} vs {expect}"

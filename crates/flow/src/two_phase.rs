@@ -99,8 +99,8 @@ impl Padded {
 
 /// Per-step material fields shared by the two stages.
 struct Materials {
-    /// Viscosity at cell centres.
-    mu: Vec<f64>,
+    /// Viscosity at cell centres, padded.
+    pmu: Padded,
     /// Curvature (None without surface tension).
     kappa: Option<Curvature>,
     /// Fraction at the start of the step.
@@ -219,6 +219,7 @@ impl Solver {
         let h = self.grid.h;
         let dims = self.dims();
         let sigma = self.two_phase.as_ref().map_or(0.0, |t| t.sigma);
+        let implicit = self.control.implicit_viscosity;
         let two_d = self.grid.is_2d();
         let ext = |a: usize| {
             let mut e = n;
@@ -231,7 +232,7 @@ impl Solver {
         let pr: Vec<Padded> = (0..dims)
             .map(|a| Padded::new(ext(a), two_d, |q| self.rho_at(rho, a, q)))
             .collect();
-        let pmu = Padded::new(n, two_d, |q| self.cell_at(&mat.mu, q));
+        let pmu = &mat.pmu;
         let mut drho = FaceFields::filled(&self.grid, 0.0);
         let mut dm = FaceFields::filled(&self.grid, 0.0);
         // (R, M) of one face: both from the same control-volume fluxes.
@@ -251,7 +252,12 @@ impl Solver {
             }
             let f = Self::fi(&n, a, idx);
             let r = Self::comp(rho, a)[f];
-            let mut acc = -dmom / h + self.stress_divergence(&pv, &pmu, a, ii) + r * self.body[a];
+            let visc = if implicit {
+                0.0
+            } else {
+                self.stress_divergence(&pv, pmu, a, ii)
+            };
+            let mut acc = -dmom / h + visc + r * self.body[a];
             if let Some(k) = &mat.kappa {
                 let mut lo = idx;
                 lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
@@ -286,6 +292,118 @@ impl Solver {
         (drho, dm)
     }
 
+    /// Backward-Euler viscous step: solves rho_f u - dt div(mu (grad u + grad u^T)) =
+    /// rho_f w on the unknown faces for u (returned in w), by Jacobi-preconditioned CG
+    /// on the correction with homogeneous boundary conditions. The operator is
+    /// symmetric positive definite (rho_f > 0, the stress term is -D^T mu D).
+    fn implicit_stress(
+        &self,
+        w: &mut FaceFields,
+        rho: &FaceFields,
+        mu: &Padded,
+        dt: f64,
+    ) -> Result<usize, FlowError> {
+        let n = self.n();
+        let dims = self.dims();
+        let two_d = self.grid.is_2d();
+        let h2 = self.grid.h * self.grid.h;
+        let hom = self.homogeneous_bc();
+        let ext = |a: usize| {
+            let mut e = n;
+            e[a] += 1;
+            e
+        };
+        // A(u) on the unknown faces (0 elsewhere), ghosts from `bcs`.
+        let apply = |u: &FaceFields, bcs: &[crate::bc::Bc; 6], with_rho: bool| -> FaceFields {
+            let pv: Vec<Padded> = (0..dims)
+                .map(|a| Padded::new(ext(a), two_d, |q| self.vel_at_bc(bcs, u, a, q)))
+                .collect();
+            let mut out = FaceFields::filled(&self.grid, 0.0);
+            self.for_each_face(&mut out, |a, idx, o| {
+                if !self.is_unknown(a, idx[a]) {
+                    return;
+                }
+                let f = Self::fi(&n, a, idx);
+                let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+                let r = if with_rho {
+                    Self::comp(rho, a)[f] * Self::comp(u, a)[f]
+                } else {
+                    0.0
+                };
+                *o = r - dt * self.stress_divergence(&pv, mu, a, ii);
+            });
+            out
+        };
+        let flat =
+            |f: &FaceFields| -> Vec<f64> { f.x.iter().chain(&f.y).chain(&f.z).copied().collect() };
+        // r = rho w - A(w) = dt S(w) with the real boundary conditions
+        let r0 = apply(w, &self.bc, false);
+        let mut r: Vec<f64> = flat(&r0).iter().map(|x| -x).collect();
+        // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
+        let mu_face = |a: usize, idx: [usize; 3]| -> f64 {
+            let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+            let mut lo = ii;
+            lo[a] -= 1;
+            0.5 * (mu.at(ii) + mu.at(lo))
+        };
+        let mut diag = FaceFields::filled(&self.grid, 1.0);
+        self.for_each_face(&mut diag, |a, idx, o| {
+            let f = Self::fi(&n, a, idx);
+            *o = Self::comp(rho, a)[f]
+                + dt * mu_face(a, idx) * (4.0 + 2.0 * (dims as f64 - 1.0)) / h2;
+        });
+        let inv_d: Vec<f64> = flat(&diag).iter().map(|d| 1.0 / d).collect();
+        let bnorm = flat(w)
+            .iter()
+            .zip(flat(rho))
+            .zip(flat(&diag))
+            .map(|((u, r), d)| if d > 0.0 { (u * r).powi(2) } else { 0.0 })
+            .sum::<f64>()
+            .sqrt()
+            .max(1e-300);
+        let unflat = |v: &[f64]| -> FaceFields {
+            let (nx, ny) = (w.x.len(), w.y.len());
+            FaceFields {
+                x: v[..nx].to_vec(),
+                y: v[nx..nx + ny].to_vec(),
+                z: v[nx + ny..].to_vec(),
+            }
+        };
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut x = vec![0.0; r.len()];
+        let mut z: Vec<f64> = r.iter().zip(&inv_d).map(|(a, d)| a * d).collect();
+        let mut p = z.clone();
+        let mut rz = dot(&r, &z);
+        let tol = 1e-11;
+        let mut it = 0;
+        while dot(&r, &r).sqrt() / bnorm > tol {
+            if it >= 2000 {
+                return Err(FlowError::Poisson(crate::multigrid::NotConverged {
+                    residual: dot(&r, &r).sqrt() / bnorm,
+                    iterations: it,
+                    tolerance: tol,
+                }));
+            }
+            let ap = flat(&apply(&unflat(&p), &hom, true));
+            let alpha = rz / dot(&p, &ap);
+            for i in 0..x.len() {
+                x[i] += alpha * p[i];
+                r[i] -= alpha * ap[i];
+            }
+            z = r.iter().zip(&inv_d).map(|(a, d)| a * d).collect();
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for i in 0..p.len() {
+                p[i] = z[i] + beta * p[i];
+            }
+            it += 1;
+        }
+        let u: Vec<f64> = flat(w).iter().zip(&x).map(|(a, b)| a + b).collect();
+        *w = unflat(&u);
+        Ok(it)
+    }
+
     /// One two-phase step of size dt (see the module documentation).
     pub(crate) fn step_two_phase(&mut self, dt: f64) -> Result<(), FlowError> {
         let tp = self.two_phase.as_ref().expect("two-phase state");
@@ -301,7 +419,8 @@ impl Solver {
         if let Some(k) = &kappa {
             self.curvature_stats = k.stats;
         }
-        let mat = Materials { mu, kappa, c };
+        let pmu = Padded::new(self.n(), self.grid.is_2d(), |q| self.cell_at(&mu, q));
+        let mat = Materials { pmu, kappa, c };
         let rho0 = self.face_rho.clone();
         let v0 = self.vel.clone();
         let mul = |a: &FaceFields, b: &FaceFields| {
@@ -334,6 +453,9 @@ impl Solver {
         self.set_face_density(rho1.clone());
         self.subtract_gradient(&mut v1, &self.p, dt);
         self.apply_normal_bc_to(&mut v1);
+        if self.control.implicit_viscosity {
+            self.implicit_stress(&mut v1, &rho1, &mat.pmu, dt)?;
+        }
         let p_saved = self.p.clone();
         self.project(&mut v1, dt)?;
         self.p = p_saved;
@@ -351,9 +473,12 @@ impl Solver {
         };
         let rho_new = Self::axpy(&rho0, dt, &half(&r0, &r1));
         let mut v = div(&Self::axpy(&m0, dt, &half(&q0, &q1)), &rho_new, &v0);
-        self.set_face_density(rho_new);
+        self.set_face_density(rho_new.clone());
         self.subtract_gradient(&mut v, &self.p, dt);
         self.apply_normal_bc_to(&mut v);
+        if self.control.implicit_viscosity {
+            self.implicit_stress(&mut v, &rho_new, &mat.pmu, dt)?;
+        }
         self.project(&mut v, dt)?;
         self.apply_normal_bc_to(&mut v);
         if v.x.iter().chain(&v.y).chain(&v.z).any(|x| !x.is_finite()) {

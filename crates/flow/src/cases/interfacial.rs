@@ -42,6 +42,19 @@ pub fn static_drop(
     laplace: f64,
     t_viscous: f64,
 ) -> Result<StaticDrop, FlowError> {
+    static_drop_with(dims, n, laplace, t_viscous, (1.0, 1.0), false)
+}
+
+/// As [`static_drop`] with a gas lighter and less viscous by `ratios` = (density
+/// ratio, viscosity ratio) liquid/gas, optionally with implicit viscosity.
+pub fn static_drop_with(
+    dims: usize,
+    n: usize,
+    laplace: f64,
+    t_viscous: f64,
+    ratios: (f64, f64),
+    implicit: bool,
+) -> Result<StaticDrop, FlowError> {
     let d = 0.8;
     let r = 0.5 * d;
     let sigma = 1.0;
@@ -55,8 +68,6 @@ pub fn static_drop(
             [sym, sym, sym, sym, Bc::Periodic, Bc::Periodic],
             [0.5, 0.5, 0.0],
         )
-    } else if dims == 4 {
-        (Grid::new_3d(n, n, n, h), [sym; 6], [0.5, 0.5, 0.5])
     } else {
         (
             Grid::new_3d(n / 2, n / 2, n / 2, h),
@@ -64,10 +75,14 @@ pub fn static_drop(
             [0.0, 0.0, 0.0],
         )
     };
-    let dims = dims.min(3);
     let fluid = Fluid { rho, mu };
+    let gas = Fluid {
+        rho: rho / ratios.0,
+        mu: mu / ratios.1,
+    };
     let mut s = Solver::new(grid, bc, fluid);
-    s.set_two_phase(Vof::fill_ball(&grid, centre, r), fluid, fluid);
+    s.set_two_phase(Vof::fill_ball(&grid, centre, r), fluid, gas);
+    s.control.implicit_viscosity = implicit;
     s.set_surface_tension(sigma);
     s.control.poisson_tol = 1e-12;
     let scale = (d / sigma).sqrt();
@@ -244,7 +259,14 @@ pub fn rising_bubble_solver(n: usize) -> Solver {
 /// g = 0.98, no slip at the top and bottom, free slip on the sides, to t = `t_end`
 /// (3 in the benchmark). `n` cells per unit length.
 pub fn rising_bubble(n: usize, t_end: f64) -> Result<RisingBubble, FlowError> {
+    rising_bubble_with(n, t_end, false)
+}
+
+/// As [`rising_bubble`], optionally with implicit (backward-Euler) viscosity, which
+/// lifts the viscous step limit (the capillary limit remains).
+pub fn rising_bubble_with(n: usize, t_end: f64, implicit: bool) -> Result<RisingBubble, FlowError> {
     let mut s = rising_bubble_solver(n);
+    s.control.implicit_viscosity = implicit;
     let (grid, h) = (s.grid, s.grid.h);
     let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     let measure = |s: &Solver| -> [f64; 4] {
@@ -338,6 +360,16 @@ mod tests {
         assert!((r.y_c_end / 1.0813 - 1.0).abs() < 0.01, "{}", r.y_c_end);
         assert!((r.v_max.1 - 0.9213).abs() < 0.05, "{:?}", r.v_max);
         assert!(r.volume_drift.abs() < 1e-10, "{}", r.volume_drift);
+    }
+
+    #[test]
+    fn static_drop_at_density_ratio_1000_viscosity_ratio_30000_implicit() {
+        // rho 1 / 0.001, mu ratio 3e4, backward-Euler stress: stays balanced and
+        // the currents decay below 1e-6 within half a viscous time.
+        let r = static_drop_with(2, 16, 120.0, 0.5, (1000.0, 3e4), true).unwrap();
+        assert!(r.u_max_scaled < 1e-6, "{r:?}");
+        assert!(r.jump_rel_error.abs() < 0.03, "{r:?}");
+        assert!(r.volume_drift.abs() < 1e-12);
     }
 
     #[test]
