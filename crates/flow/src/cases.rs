@@ -199,6 +199,67 @@ pub fn taylor_green_with(g: Grid, bc: [Bc; 6], two_phase: bool) -> Result<f64, F
     Ok(err)
 }
 
+/// A closed box of liquid in a frame accelerating with a(t) = (sin 5t, 0.5 cos 3t):
+/// the body force -a(t) (given through `Solver::body_fn`) is balanced by the pressure
+/// and the liquid stays at rest. Runs to t = 1 with dt = 1e-3 through the one- or the
+/// two-phase step. Returns (max |u|, relative error of the mean pressure gradient
+/// against -rho a of the last step).
+pub fn accelerated_tank(two_phase: bool) -> Result<(f64, f64), FlowError> {
+    let n = 16;
+    let g = Grid::new_2d(n, n, 1.0 / n as f64);
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let fluid = Fluid {
+        rho: 1000.0,
+        mu: 1e-3,
+    };
+    let mut s = Solver::new(
+        g,
+        [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic],
+        fluid,
+    );
+    if two_phase {
+        s.set_two_phase(vec![1.0; g.cells()], fluid, Fluid { rho: 1.0, mu: 1e-5 });
+    }
+    let a = |t: f64| [(5.0 * t).sin(), 0.5 * (3.0 * t).cos(), 0.0];
+    s.body_fn = Some(std::sync::Arc::new(move |t| {
+        let v = a(t);
+        [-v[0], -v[1], 0.0]
+    }));
+    let dt = 1e-3;
+    for _ in 0..1000 {
+        s.step(dt)?;
+    }
+    let umax = s
+        .vel
+        .x
+        .iter()
+        .chain(&s.vel.y)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    // The single-phase step projects each stage with its own pressure, so p belongs
+    // to the last stage (t); the two-phase step projects the Heun combination, whose
+    // body force is the mean of the two stages' (t - dt/2 to O(dt^2)).
+    let am = if two_phase {
+        let (a0, a1) = (a(s.t - dt), a(s.t));
+        [0.5 * (a0[0] + a1[0]), 0.5 * (a0[1] + a1[1]), 0.0]
+    } else {
+        a(s.t)
+    };
+    let h = g.h;
+    // mean gradient across the box from the first to the last column / row
+    let (mut gx, mut gy) = (0.0, 0.0);
+    for j in 0..n {
+        gx += (s.p[g.c(n - 1, j, 0)] - s.p[g.c(0, j, 0)]) / ((n - 1) as f64 * h);
+    }
+    for i in 0..n {
+        gy += (s.p[g.c(i, n - 1, 0)] - s.p[g.c(i, 0, 0)]) / ((n - 1) as f64 * h);
+    }
+    let (gx, gy) = (gx / n as f64, gy / n as f64);
+    let want = [-1000.0 * am[0], -1000.0 * am[1]];
+    let err = ((gx - want[0]).powi(2) + (gy - want[1]).powi(2)).sqrt()
+        / (want[0].powi(2) + want[1].powi(2)).sqrt();
+    Ok((umax, err))
+}
+
 /// Implicit viscosity on a viscous-dominated Taylor-Green mode of small amplitude
 /// (advection negligible) with a step `ratio` times the explicit viscous limit.
 /// Returns (measured amplitude ratio over `steps` steps, the discrete prediction).
@@ -493,6 +554,15 @@ mod tests {
             (got - expect).abs() < 1e-6 * expect,
             "amplitude ratio {got} vs {expect}"
         );
+    }
+
+    #[test]
+    fn time_dependent_body_force_is_balanced_by_pressure() {
+        for two_phase in [false, true] {
+            let (umax, err) = accelerated_tank(two_phase).unwrap();
+            assert!(umax < 1e-9, "two_phase {two_phase}: max |u| {umax}");
+            assert!(err < 1e-10, "two_phase {two_phase}: gradient error {err}");
+        }
     }
 
     #[test]

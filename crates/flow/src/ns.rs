@@ -87,8 +87,12 @@ pub struct Solver {
     pub p: Vec<f64>,
     /// Open-area fraction of each face (1: open). Multiplies every flux.
     pub open: FaceFields,
-    /// Body acceleration (e.g. gravity).
+    /// Body acceleration (e.g. gravity) [m/s^2]; replaced at every stage by
+    /// `body_fn(t)` when that is set.
     pub body: [f64; 3],
+    /// Time-dependent body acceleration (e.g. -A(t) in an accelerating frame),
+    /// evaluated at each Runge-Kutta stage's time.
+    pub body_fn: Option<std::sync::Arc<dyn Fn(f64) -> [f64; 3] + Send + Sync>>,
     /// Time.
     pub t: f64,
     /// Step control.
@@ -153,6 +157,7 @@ impl Solver {
             face_rho,
             face_mu,
             curvature_stats: Default::default(),
+            body_fn: None,
         };
         s.apply_normal_bc();
         s
@@ -800,6 +805,7 @@ impl Solver {
             return Ok(());
         }
         let v0 = self.vel.clone();
+        self.body_at(self.t);
         let mut v1 = Self::axpy(&v0, dt, &self.rhs(&v0));
         self.subtract_gradient(&mut v1, &self.p, dt);
         self.apply_normal_bc_to(&mut v1);
@@ -808,6 +814,7 @@ impl Solver {
         }
         self.project(&mut v1, dt)?;
         self.apply_normal_bc_to(&mut v1);
+        self.body_at(self.t + dt);
         let mut v2 = Self::axpy(&v1, dt, &self.rhs(&v1));
         self.subtract_gradient(&mut v2, &self.p, dt);
         self.apply_normal_bc_to(&mut v2);
@@ -826,6 +833,13 @@ impl Solver {
         self.vel = v;
         self.t += dt;
         Ok(())
+    }
+
+    /// Sets `body` from `body_fn` at time t (no-op without one).
+    pub(crate) fn body_at(&mut self, t: f64) {
+        if let Some(f) = &self.body_fn {
+            self.body = f(t);
+        }
     }
 
     /// Largest |div u| over the cells.

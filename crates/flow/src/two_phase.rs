@@ -447,6 +447,7 @@ impl Solver {
         };
         let m0 = mul(&rho0, &v0);
         // stage 1
+        self.body_at(self.t);
         let (r0, q0) = self.two_phase_rhs(&v0, &rho0, &mat);
         let rho1 = Self::axpy(&rho0, dt, &r0);
         let mut v1 = div(&Self::axpy(&m0, dt, &q0), &rho1, &v0);
@@ -461,6 +462,7 @@ impl Solver {
         self.p = p_saved;
         self.apply_normal_bc_to(&mut v1);
         // stage 2 and the Heun combination
+        self.body_at(self.t + dt);
         let (r1, q1) = self.two_phase_rhs(&v1, &rho1, &mat);
         let half = |x: &FaceFields, y: &FaceFields| {
             let f =
