@@ -13,6 +13,7 @@ pub mod grid;
 pub mod multigrid;
 pub mod ns;
 pub mod plic;
+pub mod shapes;
 pub mod tension;
 pub mod two_phase;
 pub mod vof;
