@@ -1,6 +1,7 @@
 //! Validation cases with published or closed-form references. Each returns numbers;
 //! `capsim validate` formats them and the test suite runs small versions.
 
+pub mod bodies;
 pub mod interfacial;
 pub use interfacial::{rising_bubble, rising_bubble_solver, static_drop, RisingBubble, StaticDrop};
 

@@ -9,6 +9,7 @@
 
 pub mod bc;
 pub mod cases;
+pub mod embedded;
 pub mod grid;
 pub mod multigrid;
 pub mod ns;

@@ -478,6 +478,9 @@ pub struct Multigrid {
     /// Whether the problem is singular (all Neumann/periodic, no diagonal): the
     /// solution is fixed to zero mean and b is projected onto the range.
     pub singular: bool,
+    /// Cells with an empty row (every face closed, e.g. inside an embedded solid):
+    /// kept at zero and left out of the mean. Empty when there are none.
+    inactive: Vec<usize>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -493,6 +496,13 @@ impl Multigrid {
     pub fn new(fine: Level) -> Self {
         let singular =
             !fine.sides.contains(&Side::Dirichlet) && fine.diag.iter().all(|d| *d == 0.0);
+        let inactive: Vec<usize> = fine
+            .d
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| **d <= 0.0)
+            .map(|(i, _)| i)
+            .collect();
         let mut levels = vec![fine];
         while let Some(c) = levels.last().unwrap().coarsen() {
             levels.push(c);
@@ -503,6 +513,7 @@ impl Multigrid {
             singular,
             prolongation: Prolongation::Linear,
             symmetric: false,
+            inactive,
         }
     }
 
@@ -638,9 +649,16 @@ impl Multigrid {
     }
 
     fn remove_mean(&self, v: &mut [f64]) {
+        for &i in &self.inactive {
+            v[i] = 0.0;
+        }
         if self.singular {
-            let m = v.par_iter().sum::<f64>() / v.len() as f64;
+            let active = (v.len() - self.inactive.len()).max(1);
+            let m = v.par_iter().sum::<f64>() / active as f64;
             v.par_iter_mut().for_each(|x| *x -= m);
+            for &i in &self.inactive {
+                v[i] = 0.0;
+            }
         }
     }
 

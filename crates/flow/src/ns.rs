@@ -104,6 +104,8 @@ pub struct Solver {
     pub two_phase: Option<TwoPhase>,
     /// Advection scheme.
     pub advection: Advection,
+    /// Embedded solid bodies (cut cells), if any.
+    pub embedded: Option<crate::embedded::Embedded>,
     /// How the curvatures of the last two-phase step were obtained.
     pub curvature_stats: crate::tension::CurvatureStats,
     /// Face densities and viscosities used by the current step.
@@ -131,6 +133,8 @@ pub enum Advection {
     Central,
     /// First-order upwind, advective form: robust across density jumps.
     Upwind,
+    /// No advective term: Stokes flow (the Re -> 0 limit of the validation cases).
+    None,
 }
 
 impl Solver {
@@ -158,6 +162,7 @@ impl Solver {
             face_mu,
             curvature_stats: Default::default(),
             body_fn: None,
+            embedded: None,
         };
         s.apply_normal_bc();
         s
@@ -179,6 +184,22 @@ impl Solver {
         // smooth problems, so it is not the single-phase default).
         self.control.symmetric_multigrid = true;
         self.update_properties();
+    }
+
+    /// Embeds solid bodies: their union closes faces (open fractions), faces whose
+    /// centre is inside a body take its velocity, and the viscous stencils see no slip
+    /// on the surfaces ([`crate::embedded`]). `depth`: subdivision levels of the
+    /// fractions (5: volumes to ~1e-9).
+    pub fn set_embedded(&mut self, bodies: Vec<crate::embedded::Body>, depth: usize) {
+        let e = crate::embedded::Embedded::new(&self.grid, bodies, depth);
+        let mul = |a: &mut Vec<f64>, b: &Vec<f64>| a.iter_mut().zip(b).for_each(|(x, y)| *x *= y);
+        mul(&mut self.open.x, &e.fractions.face.x);
+        mul(&mut self.open.y, &e.fractions.face.y);
+        mul(&mut self.open.z, &e.fractions.face.z);
+        self.embedded = Some(e);
+        self.mg = Self::build_mg(&self.grid, &self.bc, &self.open, &self.face_rho);
+        self.mg.symmetric = self.control.symmetric_multigrid;
+        self.apply_normal_bc();
     }
 
     /// Surface tension coefficient of a two-phase run.
@@ -399,6 +420,12 @@ impl Solver {
 
     /// Discrete Laplacian of component a at face idx, ghosts from `bcs`.
     fn laplacian_at(&self, bcs: &[Bc; 6], v: &FaceFields, a: usize, idx: [usize; 3]) -> f64 {
+        let homogeneous = !std::ptr::eq(bcs, &self.bc);
+        if let Some(e) = &self.embedded {
+            if let Some(l) = self.embedded_laplacian(e, bcs, v, a, idx, homogeneous) {
+                return l;
+            }
+        }
         let h = self.grid.h;
         let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
         let at =
@@ -411,6 +438,52 @@ impl Solver {
             lap += (at(e) - 2.0 * q0 + at([-e[0], -e[1], -e[2]])) / (h * h);
         }
         lap
+    }
+
+    /// Shortley-Weller Laplacian at a fluid face whose stencil crosses a body surface
+    /// (None where it does not: the regular stencil applies). The wall value is the
+    /// body's velocity, or 0 for the homogeneous operator of the implicit solve.
+    fn embedded_laplacian(
+        &self,
+        e: &crate::embedded::Embedded,
+        bcs: &[Bc; 6],
+        v: &FaceFields,
+        a: usize,
+        idx: [usize; 3],
+        homogeneous: bool,
+    ) -> Option<f64> {
+        let n = self.n();
+        let f = Self::fi(&n, a, idx);
+        if Self::comp(&e.inside, a)[f] > 0.0 {
+            return None;
+        }
+        let slot = e.crossing_index[a][f];
+        if slot == u32::MAX {
+            return None;
+        }
+        let cross = &e.crossings[slot as usize];
+        let h = self.grid.h;
+        let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+        let q0 = Self::comp(v, a)[f];
+        let crossed = true;
+        let mut lap = 0.0;
+        for b in 0..self.dims() {
+            let mut side = [(0.0, h); 2];
+            for (si, s) in [1isize, -1].into_iter().enumerate() {
+                let (theta, body) = cross[2 * b + si];
+                if theta.is_finite() {
+                    let wall = if homogeneous { 0.0 } else { e.bodies[body].velocity[a] };
+                    side[si] = (wall, theta * h);
+                } else {
+                    let mut q = ii;
+                    q[b] += s;
+                    side[si] = (self.vel_at_bc(bcs, v, a, q), h);
+                }
+            }
+            let ((up, dp), (um, dm)) = (side[0], side[1]);
+            lap += 2.0 / (dp + dm) * ((up - q0) / dp - (q0 - um) / dm);
+        }
+        crossed.then_some(lap)
     }
 
     /// out = q - dt nu_f lap(q) on the unknown faces (0 elsewhere), with `bcs` for ghosts.
@@ -489,6 +562,17 @@ impl Solver {
             .sqrt()
             .max(1e-300);
         let mut x = vec![0.0; r.len()];
+        if self.embedded.is_some() {
+            // Shortley-Weller walls make the operator non-symmetric: BiCGSTAB.
+            let op = |v: &[f64]| flat(&self.helmholtz(&hom, &unflat(v, w), dt));
+            x = bicgstab(op, r, &inv_d, bnorm, 1e-11, 2000)?;
+            let mut u = flat(w);
+            for i in 0..u.len() {
+                u[i] += x[i];
+            }
+            *w = unflat(&u, w);
+            return Ok(());
+        }
         let mut z: Vec<f64> = r.iter().zip(&inv_d).map(|(a, d)| a * d).collect();
         let mut p = z.clone();
         let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
@@ -530,6 +614,25 @@ impl Solver {
     /// Sets prescribed normal velocities on boundary faces, copies periodic faces and
     /// extrapolates outflow faces (zero normal gradient).
     pub(crate) fn apply_normal_bc_to(&self, v: &mut FaceFields) {
+        self.apply_domain_bc_to(v);
+        if let Some(e) = &self.embedded {
+            for a in 0..self.dims() {
+                let (vv, ins, own) = match a {
+                    0 => (&mut v.x, &e.inside.x, &e.owner.x),
+                    1 => (&mut v.y, &e.inside.y, &e.owner.y),
+                    _ => (&mut v.z, &e.inside.z, &e.owner.z),
+                };
+                for ((x, i), o) in vv.iter_mut().zip(ins).zip(own) {
+                    if *i > 0.0 {
+                        *x = e.bodies[*o as usize].velocity[a];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The domain-boundary part of [`Solver::apply_normal_bc_to`].
+    fn apply_domain_bc_to(&self, v: &mut FaceFields) {
         let n = self.n();
         for a in 0..self.dims() {
             let (t1, t2) = ((a + 1) % 3, (a + 2) % 3);
@@ -606,6 +709,7 @@ impl Solver {
         let h = self.grid.h;
         let dims = self.dims();
         let upwind = self.advection == Advection::Upwind;
+        let stokes = self.advection == Advection::None;
         let mut out = FaceFields::filled(&self.grid, 0.0);
         self.for_each_face(&mut out, |a, idx, o| {
             if !self.is_unknown(a, idx[a]) {
@@ -615,7 +719,7 @@ impl Solver {
             let at = |d: [isize; 3]| self.vel_at(v, a, [ii[0] + d[0], ii[1] + d[1], ii[2] + d[2]]);
             let q0 = at([0, 0, 0]);
             let mut adv = 0.0;
-            for b in 0..dims {
+            for b in 0..if stokes { 0 } else { dims } {
                 let mut e = [0isize; 3];
                 e[b] = 1;
                 let qp = at(e);
@@ -848,4 +952,59 @@ impl Solver {
             .iter()
             .fold(0.0, |m, d| m.max(d.abs()))
     }
+}
+
+/// Jacobi-preconditioned BiCGSTAB for A x = r (x from 0), to |r| <= tol bnorm.
+fn bicgstab(
+    apply: impl Fn(&[f64]) -> Vec<f64>,
+    mut r: Vec<f64>,
+    inv_d: &[f64],
+    bnorm: f64,
+    tol: f64,
+    max_iter: usize,
+) -> Result<Vec<f64>, FlowError> {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let n = r.len();
+    let mut x = vec![0.0; n];
+    let r_hat = r.clone();
+    let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
+    let mut v = vec![0.0; n];
+    let mut p = vec![0.0; n];
+    let mut rel = dot(&r, &r).sqrt() / bnorm;
+    let mut it = 0;
+    while rel > tol {
+        if it >= max_iter || !rel.is_finite() {
+            return Err(FlowError::Poisson(NotConverged {
+                residual: rel,
+                iterations: it,
+                tolerance: tol,
+            }));
+        }
+        let rho_new = dot(&r_hat, &r);
+        let beta = (rho_new / rho) * (alpha / omega);
+        rho = rho_new;
+        for i in 0..n {
+            p[i] = r[i] + beta * (p[i] - omega * v[i]);
+        }
+        let y: Vec<f64> = p.iter().zip(inv_d).map(|(a, d)| a * d).collect();
+        v = apply(&y);
+        alpha = rho / dot(&r_hat, &v);
+        let s: Vec<f64> = r.iter().zip(&v).map(|(a, b)| a - alpha * b).collect();
+        if dot(&s, &s).sqrt() / bnorm <= tol {
+            for i in 0..n {
+                x[i] += alpha * y[i];
+            }
+            break;
+        }
+        let z: Vec<f64> = s.iter().zip(inv_d).map(|(a, d)| a * d).collect();
+        let t = apply(&z);
+        omega = dot(&t, &s) / dot(&t, &t);
+        for i in 0..n {
+            x[i] += alpha * y[i] + omega * z[i];
+            r[i] = s[i] - omega * t[i];
+        }
+        rel = dot(&r, &r).sqrt() / bnorm;
+        it += 1;
+    }
+    Ok(x)
 }

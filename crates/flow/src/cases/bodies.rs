@@ -1,0 +1,99 @@
+//! Validation cases with embedded bodies: a rod moving axially in a closed tube
+//! (closed form), the buoyancy of a body at rest in a still two-phase tank, and the
+//! added mass of a sphere from the pressure response to an acceleration.
+
+use crate::bc::Bc;
+use crate::embedded::Body;
+use crate::grid::Grid;
+use crate::ns::{FlowError, Fluid, Solver};
+use crate::shapes::Shape;
+use std::f64::consts::PI;
+
+/// Result of the rod-in-tube case.
+#[derive(Debug, Clone, Copy)]
+pub struct RodInTube {
+    /// Radius ratio k = a / b.
+    pub k: f64,
+    /// Cells across the tube diameter.
+    pub cells_across: f64,
+    /// Computed force per length on the rod (moving at U = 1, mu = 1), including the
+    /// end force of the back-flow pressure gradient.
+    pub force: f64,
+    /// Closed form 2 pi (1 + k^2) mu U / D, D = (1 + k^2) ln k + 1 - k^2.
+    pub exact: f64,
+    /// Computed axial pressure gradient over the closed form -4 mu U / (b^2 D).
+    pub gradient_ratio: f64,
+}
+
+impl RodInTube {
+    /// Relative error of the force.
+    pub fn rel_error(&self) -> f64 {
+        self.force / self.exact - 1.0
+    }
+}
+
+/// A rod of radius a = k b moving at U = 1 along the axis of a tube of radius b = 0.45
+/// (mu = 1), in 3-D: n x n cells across [0, 1]^2, 4 periodic cells along the axis (the
+/// flow does not vary along it). The tube is closed far away, so the back-flow carries
+/// the rod's volume flux: fluid flux = -pi a^2 U. By linearity of Stokes flow two
+/// steady runs give it: (A) the rod moving, no pressure gradient, and (B) the rod at
+/// rest under a unit axial body force (a mean pressure gradient of -1); the gradient
+/// that makes the flux right combines them, and the force per length is the rod's
+/// shear plus the end force of that gradient on the rod's section (as in the closed
+/// form, end effects otherwise neglected).
+pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
+    let b = 0.45;
+    let a = k * b;
+    let h = 1.0 / n as f64;
+    let nz = 4;
+    let grid = Grid::new_3d(n, n, nz, h);
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic];
+    let run = |u_rod: f64, force: f64| -> Result<(f64, f64), FlowError> {
+        let mut s = Solver::new(grid, bc, Fluid { rho: 1.0, mu: 1.0 });
+        s.control.implicit_viscosity = true;
+        s.advection = crate::ns::Advection::None;
+        s.set_embedded(
+            vec![
+                Body {
+                    shape: Shape::Cylinder { centre: [0.5, 0.5, 0.0], axis: 2, radius: a },
+                    velocity: [0.0, 0.0, u_rod],
+                },
+                Body {
+                    shape: Shape::Tube { centre: [0.5, 0.5, 0.0], axis: 2, radius: b },
+                    velocity: [0.0; 3],
+                },
+            ],
+            5,
+        );
+        s.body = [0.0, 0.0, force];
+        // Stokes flow, backward Euler with dt = 5 b^2/nu: each step roughly halves the
+        // distance to the steady state (the SSP-RK2 average), 50 steps reach it.
+        for _ in 0..50 {
+            s.step(1.0)?;
+        }
+        let mut q = 0.0;
+        for j in 0..n {
+            for i in 0..n {
+                let f = grid.fz(i, j, 0);
+                q += s.open.z[f] * s.vel.z[f] * h * h;
+            }
+        }
+        let fz = s.body_forces([0.5, 0.5, 0.0])[0].total()[2] / (nz as f64 * h);
+        Ok((q, fz))
+    };
+    let (qa, fa) = run(1.0, 0.0)?;
+    let (qb, fb) = run(0.0, 1.0)?;
+    let f = (-PI * a * a - qa) / qb;
+    let force = fa + f * fb + f * PI * a * a;
+    let d = (1.0 + k * k) * k.ln() + 1.0 - k * k;
+    let exact = 2.0 * PI * (1.0 + k * k) / d;
+    let g_exact = -4.0 / (b * b * d);
+    Ok(RodInTube {
+        k,
+        cells_across: 2.0 * b / h,
+        force,
+        exact,
+        gradient_ratio: -f / g_exact,
+    })
+}

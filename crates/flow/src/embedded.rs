@@ -1,0 +1,604 @@
+//! Embedded solid bodies in the Cartesian grid: geometry of the cut cells, no-slip
+//! walls for the viscous operator, and the pressure and viscous forces on each body.
+//!
+//! **Fractions in the operators.** The bodies' union sets the face open fractions
+//! ([`crate::shapes::fractions`]); every flux of the projection and of the volume of
+//! fluid already carries them, so mass is conserved through cut faces exactly and a
+//! closed face carries nothing. A face whose centre lies inside a body is not an
+//! unknown: it takes the body's velocity.
+//!
+//! **No slip.** Where the stencil of a face velocity crosses the surface, the
+//! neighbour is replaced by the wall value at the crossing, at distance theta h found
+//! by bisection on the level function, and the second difference takes the unequal
+//! spacing (Shortley & Weller 1938):
+//!
+//!   d2u/dx2 ~ 2 / (d_+ + d_-) [ (u_+ - u_0) / d_+ - (u_0 - u_-) / d_- ],
+//!
+//! second order for smooth flows. theta is bounded below by `THETA_MIN` (a face within
+//! 1e-3 h of the surface uses the wall distance 1e-3 h).
+//!
+//! **Surface pieces.** In each cut cell the fluid region's closed boundary gives the
+//! wetted area vector S = -sum_faces (open fraction x area x outward normal), pointing
+//! from the fluid into the solid, exact up to the face fractions; summed over a closed
+//! body it vanishes, so a uniform pressure exerts no force. The piece's centroid is
+//! that of the plane that cuts the cell with the cell's fluid fraction (PLIC with the
+//! level gradient as normal). The pressure force on a body is sum p_b S with p_b the
+//! cell pressure extrapolated linearly to the centroid (exact for hydrostatics).
+
+use crate::grid::{FaceFields, Grid};
+use crate::shapes::{fractions, Shape, SolidFractions};
+
+/// Smallest wall distance used by the no-slip stencil, in cells.
+pub const THETA_MIN: f64 = 1e-3;
+
+/// A rigid body: its shape and the velocity of its surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// Shape (negative inside).
+    pub shape: Shape,
+    /// Velocity of the body's surface (rigid translation) [m/s].
+    pub velocity: [f64; 3],
+}
+
+/// A piece of a body's surface inside one cut cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piece {
+    /// Cell index.
+    pub cell: usize,
+    /// Which body.
+    pub body: usize,
+    /// Wetted area vector, pointing from the fluid into the body [m^2 in 3-D, m in 2-D].
+    pub area: [f64; 3],
+    /// Centroid of the cutting plane in the cell.
+    pub centroid: [f64; 3],
+    /// Vertices of the cutting plane's polygon (2 in 2-D), ordered around it.
+    pub polygon: Vec<[f64; 3]>,
+}
+
+/// The bodies on a grid with their fractions and surface pieces.
+#[derive(Debug, Clone)]
+pub struct Embedded {
+    /// The bodies.
+    pub bodies: Vec<Body>,
+    /// Fractions of their union.
+    pub fractions: SolidFractions,
+    /// Surface pieces of the cut cells.
+    pub pieces: Vec<Piece>,
+    /// 1 where a face centre lies inside a body, else 0.
+    pub inside: FaceFields,
+    /// Which body each inside face belongs to (index; 0 elsewhere).
+    pub(crate) owner: FaceFields,
+    /// Per component and face: index into `crossings`, or u32::MAX where the face's
+    /// stencil does not cross a surface (or the face is inside a body).
+    pub(crate) crossing_index: [Vec<u32>; 3],
+    /// For each crossing face, per (direction b, side +/-): (theta, body), theta NaN
+    /// where that neighbour is in the fluid.
+    pub(crate) crossings: Vec<[(f64, usize); 6]>,
+    grid: Grid,
+}
+
+impl Embedded {
+    /// Geometry of `bodies` on `grid`, fractions with `depth` subdivision levels.
+    pub fn new(grid: &Grid, bodies: Vec<Body>, depth: usize) -> Self {
+        let union = Shape::Union(bodies.iter().map(|b| b.shape.clone()).collect());
+        let fractions = fractions(grid, &union, depth);
+        let two_d = grid.is_2d();
+        let dims = if two_d { 2 } else { 3 };
+        let h = grid.h;
+        let mut inside = FaceFields::filled(grid, 0.0);
+        let mut owner = FaceFields::filled(grid, 0.0);
+        let n = [grid.nx, grid.ny, grid.nz];
+        for a in 0..dims {
+            let mut nf = n;
+            nf[a] += 1;
+            for k in 0..nf[2] {
+                for j in 0..nf[1] {
+                    for i in 0..nf[0] {
+                        let x = face_centre(grid, a, [i, j, k]);
+                        let (lev, b) = nearest(&bodies, x, two_d);
+                        let f = i + nf[0] * (j + nf[1] * k);
+                        let (ins, own) = match a {
+                            0 => (&mut inside.x, &mut owner.x),
+                            1 => (&mut inside.y, &mut owner.y),
+                            _ => (&mut inside.z, &mut owner.z),
+                        };
+                        if lev < 0.0 {
+                            ins[f] = 1.0;
+                        }
+                        own[f] = b as f64;
+                    }
+                }
+            }
+        }
+        // surface pieces
+        let mut pieces = Vec::new();
+        for k in 0..grid.nz {
+            for j in 0..grid.ny {
+                for i in 0..grid.nx {
+                    let id = grid.c(i, j, k);
+                    let mut s = [0.0; 3];
+                    let area = if two_d { h } else { h * h };
+                    for a in 0..dims {
+                        let mut hi = [i, j, k];
+                        hi[a] += 1;
+                        let fo = |idx: [usize; 3]| {
+                            let mut nf = n;
+                            nf[a] += 1;
+                            let f = idx[0] + nf[0] * (idx[1] + nf[1] * idx[2]);
+                            match a {
+                                0 => fractions.face.x[f],
+                                1 => fractions.face.y[f],
+                                _ => fractions.face.z[f],
+                            }
+                        };
+                        s[a] = -(fo(hi) - fo([i, j, k])) * area;
+                    }
+                    let cs = fractions.cell[id];
+                    let mag = s.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if cs <= 0.0 || mag < 1e-12 * area {
+                        continue;
+                    }
+                    let lo = [
+                        grid.origin[0] + i as f64 * h,
+                        grid.origin[1] + j as f64 * h,
+                        grid.origin[2] + k as f64 * h,
+                    ];
+                    let c = [
+                        lo[0] + 0.5 * h,
+                        lo[1] + 0.5 * h,
+                        if two_d { 0.0 } else { lo[2] + 0.5 * h },
+                    ];
+                    let (_, b) = nearest(&bodies, c, two_d);
+                    let polygon = cut_polygon(&s, cs, lo, h, two_d);
+                    let centroid = polygon_centroid(&polygon, c);
+                    pieces.push(Piece {
+                        cell: id,
+                        body: b,
+                        area: s,
+                        centroid,
+                        polygon,
+                    });
+                }
+            }
+        }
+        let mut e = Self {
+            bodies,
+            fractions,
+            pieces,
+            inside,
+            owner,
+            crossing_index: [Vec::new(), Vec::new(), Vec::new()],
+            crossings: Vec::new(),
+            grid: *grid,
+        };
+        // Shortley-Weller crossings of every fluid face's stencil, found once.
+        for a in 0..dims {
+            let mut nf = n;
+            nf[a] += 1;
+            let mut index = vec![u32::MAX; nf[0] * nf[1] * nf[2]];
+            for k in 0..nf[2] {
+                for j in 0..nf[1] {
+                    for i in 0..nf[0] {
+                        let f = i + nf[0] * (j + nf[1] * k);
+                        let ins = match a {
+                            0 => e.inside.x[f],
+                            1 => e.inside.y[f],
+                            _ => e.inside.z[f],
+                        };
+                        if ins > 0.0 {
+                            continue;
+                        }
+                        let x0 = face_centre(grid, a, [i, j, k]);
+                        let mut entry = [(f64::NAN, 0usize); 6];
+                        let mut any = false;
+                        for b in 0..dims {
+                            for (si, sgn) in [1.0f64, -1.0].into_iter().enumerate() {
+                                let mut x1 = x0;
+                                x1[b] += sgn * h;
+                                if e.level(x1) < 0.0 {
+                                    entry[2 * b + si] = e.crossing(x0, b, sgn);
+                                    any = true;
+                                }
+                            }
+                        }
+                        if any {
+                            index[f] = e.crossings.len() as u32;
+                            e.crossings.push(entry);
+                        }
+                    }
+                }
+            }
+            e.crossing_index[a] = index;
+        }
+        e
+    }
+
+    /// The union's level function at x.
+    pub fn level(&self, x: [f64; 3]) -> f64 {
+        nearest(&self.bodies, x, self.grid.is_2d()).0
+    }
+
+    /// Body index and level of the body nearest to (or containing) x.
+    pub fn nearest(&self, x: [f64; 3]) -> (f64, usize) {
+        nearest(&self.bodies, x, self.grid.is_2d())
+    }
+
+    /// Distance fraction theta in (0, 1] along the segment x0 -> x0 + s h e_b at which
+    /// the surface is crossed (x0 in the fluid, the far end in a body), and that body.
+    pub fn crossing(&self, x0: [f64; 3], b: usize, s: f64) -> (f64, usize) {
+        let h = self.grid.h;
+        let at = |t: f64| {
+            let mut x = x0;
+            x[b] += s * t * h;
+            x
+        };
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.level(at(mid)) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let theta = (0.5 * (lo + hi)).max(THETA_MIN);
+        (theta, self.nearest(at(hi)).1)
+    }
+
+    /// Solid volume sum (1 - cs) h^d.
+    pub fn solid_volume(&self) -> f64 {
+        let hd = if self.grid.is_2d() {
+            self.grid.h * self.grid.h
+        } else {
+            self.grid.h.powi(3)
+        };
+        self.fractions.cell.iter().map(|c| (1.0 - c) * hd).sum()
+    }
+}
+
+/// Centre of face idx of component a.
+pub fn face_centre(g: &Grid, a: usize, idx: [usize; 3]) -> [f64; 3] {
+    let mut x = [0.0; 3];
+    for b in 0..3 {
+        let off = if b == a { 0.0 } else { 0.5 };
+        x[b] = g.origin[b] + (idx[b] as f64 + off) * g.h;
+    }
+    if g.is_2d() {
+        x[2] = 0.0;
+    }
+    x
+}
+
+fn nearest(bodies: &[Body], x: [f64; 3], two_d: bool) -> (f64, usize) {
+    let mut best = (f64::INFINITY, 0);
+    for (i, b) in bodies.iter().enumerate() {
+        let l = b.shape.level(x, two_d);
+        if l < best.0 {
+            best = (l, i);
+        }
+    }
+    best
+}
+
+/// The polygon where the plane with normal along -S (out of the solid, into the
+/// fluid) that leaves the fluid fraction cs cuts the cell [lo, lo + h]^d.
+fn cut_polygon(s: &[f64; 3], cs: f64, lo: [f64; 3], h: f64, two_d: bool) -> Vec<[f64; 3]> {
+    let dims = if two_d { 2 } else { 3 };
+    // PLIC convention: the region n . x <= alpha is the "liquid" (here: the solid),
+    // n pointing out of it, i.e. along -S... S points into the solid, so the solid's
+    // outward normal is -S and the solid is where (-S) . x <= alpha.
+    let n: Vec<f64> = (0..dims).map(|a| -s[a]).collect();
+    let norm: f64 = n.iter().map(|v| v.abs()).sum();
+    let n: Vec<f64> = n.iter().map(|v| v / norm).collect();
+    let solid = (1.0 - cs).clamp(1e-12, 1.0 - 1e-12);
+    let alpha = crate::plic::alpha(&n, solid);
+    let mut pts: Vec<[f64; 3]> = Vec::new();
+    // edges of the unit cell: vary one axis, the others at 0 or 1
+    for a in 0..dims {
+        let others: Vec<usize> = (0..dims).filter(|&b| b != a).collect();
+        for m in 0..(1usize << others.len()) {
+            let mut p = [0.0; 3];
+            for (bit, &b) in others.iter().enumerate() {
+                p[b] = if m & (1 << bit) != 0 { 1.0 } else { 0.0 };
+            }
+            if n[a].abs() < 1e-14 {
+                continue;
+            }
+            let rest: f64 = others.iter().map(|&b| n[b] * p[b]).sum();
+            let t = (alpha - rest) / n[a];
+            if (-1e-12..=1.0 + 1e-12).contains(&t) {
+                p[a] = t.clamp(0.0, 1.0);
+                let q = [
+                    lo[0] + p[0] * h,
+                    lo[1] + p[1] * h,
+                    if two_d { 0.0 } else { lo[2] + p[2] * h },
+                ];
+                if !pts
+                    .iter()
+                    .any(|r| (0..3).all(|i| (r[i] - q[i]).abs() < 1e-12 * h))
+                {
+                    pts.push(q);
+                }
+            }
+        }
+    }
+    if dims == 3 && pts.len() > 2 {
+        // order around the centre in the plane
+        let c = pts
+            .iter()
+            .fold([0.0; 3], |m, p| [m[0] + p[0], m[1] + p[1], m[2] + p[2]]);
+        let c = c.map(|v| v / pts.len() as f64);
+        let nn = [n[0], n[1], n[2]];
+        let u = {
+            let d = [pts[0][0] - c[0], pts[0][1] - c[1], pts[0][2] - c[2]];
+            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt().max(1e-300);
+            d.map(|v| v / l)
+        };
+        let w = [
+            nn[1] * u[2] - nn[2] * u[1],
+            nn[2] * u[0] - nn[0] * u[2],
+            nn[0] * u[1] - nn[1] * u[0],
+        ];
+        pts.sort_by(|p, q| {
+            let ang = |r: &[f64; 3]| {
+                let d = [r[0] - c[0], r[1] - c[1], r[2] - c[2]];
+                (d[0] * w[0] + d[1] * w[1] + d[2] * w[2])
+                    .atan2(d[0] * u[0] + d[1] * u[1] + d[2] * u[2])
+            };
+            ang(p).total_cmp(&ang(q))
+        });
+    }
+    pts
+}
+
+/// Area centroid of a planar polygon (segment midpoint in 2-D), or `fallback`.
+fn polygon_centroid(p: &[[f64; 3]], fallback: [f64; 3]) -> [f64; 3] {
+    match p.len() {
+        0 => fallback,
+        1 => p[0],
+        2 => [
+            0.5 * (p[0][0] + p[1][0]),
+            0.5 * (p[0][1] + p[1][1]),
+            0.5 * (p[0][2] + p[1][2]),
+        ],
+        _ => {
+            let o = p[0];
+            let (mut acc, mut wsum) = ([0.0; 3], 0.0);
+            for i in 1..p.len() - 1 {
+                let (a, b) = (p[i], p[i + 1]);
+                let e1 = [a[0] - o[0], a[1] - o[1], a[2] - o[2]];
+                let e2 = [b[0] - o[0], b[1] - o[1], b[2] - o[2]];
+                let cr = [
+                    e1[1] * e2[2] - e1[2] * e2[1],
+                    e1[2] * e2[0] - e1[0] * e2[2],
+                    e1[0] * e2[1] - e1[1] * e2[0],
+                ];
+                let w = (cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]).sqrt();
+                for q in 0..3 {
+                    acc[q] += w * (o[q] + a[q] + b[q]) / 3.0;
+                }
+                wsum += w;
+            }
+            if wsum > 0.0 {
+                acc.map(|v| v / wsum)
+            } else {
+                fallback
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pieces_of_a_sphere_close_and_sum_to_its_area() {
+        let g = Grid::new_3d(24, 24, 24, 1.0 / 24.0);
+        let r = 0.3;
+        let e = Embedded::new(
+            &g,
+            vec![Body {
+                shape: Shape::Sphere {
+                    centre: [0.5, 0.5, 0.5],
+                    radius: r,
+                },
+                velocity: [0.0; 3],
+            }],
+            5,
+        );
+        let mut net = [0.0f64; 3];
+        let mut area = 0.0;
+        for p in &e.pieces {
+            for a in 0..3 {
+                net[a] += p.area[a];
+            }
+            area += p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
+            // the centroids lie on the sphere to the plane-fit error
+            let d = ((p.centroid[0] - 0.5).powi(2)
+                + (p.centroid[1] - 0.5).powi(2)
+                + (p.centroid[2] - 0.5).powi(2))
+            .sqrt();
+            assert!((d - r).abs() < 0.02 * g.h, "centroid at {d}");
+            // area vectors point into the sphere (towards its centre)
+            let dot: f64 = (0..3).map(|a| p.area[a] * (0.5 - p.centroid[a])).sum();
+            assert!(dot > 0.0);
+        }
+        for v in net {
+            assert!(v.abs() < 1e-12, "net area {net:?}");
+        }
+        let exact = 4.0 * std::f64::consts::PI * r * r;
+        assert!((area - exact).abs() / exact < 5e-3, "{area} vs {exact}");
+    }
+}
+
+/// Forces on one body and its surface-pressure statistics.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BodyForce {
+    /// Pressure force [N, or N/m in 2-D].
+    pub pressure: [f64; 3],
+    /// Viscous force.
+    pub viscous: [f64; 3],
+    /// Moment of pressure and viscous forces about the reference point.
+    pub moment: [f64; 3],
+    /// Largest surface pressure.
+    pub p_max: f64,
+    /// Area-weighted mean surface pressure.
+    pub p_mean: f64,
+    /// Wetted area.
+    pub area: f64,
+}
+
+impl BodyForce {
+    /// Pressure plus viscous force.
+    pub fn total(&self) -> [f64; 3] {
+        [
+            self.pressure[0] + self.viscous[0],
+            self.pressure[1] + self.viscous[1],
+            self.pressure[2] + self.viscous[2],
+        ]
+    }
+}
+
+impl crate::ns::Solver {
+    /// Velocity at a point: each component interpolated (bi/tri)linearly from its
+    /// faces (clamped to the domain).
+    pub fn velocity_at(&self, x: [f64; 3]) -> [f64; 3] {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let n = [g.nx, g.ny, g.nz];
+        let mut out = [0.0; 3];
+        for (a, oa) in out.iter_mut().enumerate().take(dims) {
+            let comp = match a {
+                0 => &self.vel.x,
+                1 => &self.vel.y,
+                _ => &self.vel.z,
+            };
+            let mut nf = n;
+            nf[a] += 1;
+            let mut base = [0usize; 3];
+            let mut w = [0.0; 3];
+            for b in 0..dims {
+                let off = if b == a { 0.0 } else { 0.5 };
+                let s = ((x[b] - g.origin[b]) / g.h - off).clamp(0.0, (nf[b] - 1) as f64);
+                let i0 = (s.floor() as usize).min(nf[b].saturating_sub(2));
+                base[b] = i0;
+                w[b] = s - i0 as f64;
+            }
+            let corners = if dims == 2 { 4 } else { 8 };
+            let mut v = 0.0;
+            for m in 0..corners {
+                let mut idx = base;
+                let mut wt = 1.0;
+                for b in 0..dims {
+                    let up = (m >> b) & 1 == 1;
+                    if up {
+                        idx[b] = (idx[b] + 1).min(nf[b] - 1);
+                    }
+                    wt *= if up { w[b] } else { 1.0 - w[b] };
+                }
+                v += wt * comp[idx[0] + nf[0] * (idx[1] + nf[1] * idx[2])];
+            }
+            *oa = v;
+        }
+        out
+    }
+
+    /// Pressure gradient at cell `id` from the neighbours across open faces (central
+    /// where both are open, one-sided where one is, 0 where none).
+    fn pressure_gradient(&self, id: usize) -> [f64; 3] {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let n = [g.nx, g.ny, g.nz];
+        let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+        let mut grad = [0.0; 3];
+        for (a, ga) in grad.iter_mut().enumerate().take(dims) {
+            let mut nf = n;
+            nf[a] += 1;
+            let open = |fi: usize| {
+                let mut q = idx;
+                q[a] = fi;
+                let f = q[0] + nf[0] * (q[1] + nf[1] * q[2]);
+                match a {
+                    0 => self.open.x[f],
+                    1 => self.open.y[f],
+                    _ => self.open.z[f],
+                }
+            };
+            let cell = |ci: usize| {
+                let mut q = idx;
+                q[a] = ci;
+                self.p[g.c(q[0], q[1], q[2])]
+            };
+            let lo = idx[a] > 0 && open(idx[a]) > 0.0;
+            let hi = idx[a] + 1 < n[a] && open(idx[a] + 1) > 0.0;
+            *ga = match (lo, hi) {
+                (true, true) => (cell(idx[a] + 1) - cell(idx[a] - 1)) / (2.0 * g.h),
+                (false, true) => (cell(idx[a] + 1) - cell(idx[a])) / g.h,
+                (true, false) => (cell(idx[a]) - cell(idx[a] - 1)) / g.h,
+                (false, false) => 0.0,
+            };
+        }
+        grad
+    }
+
+    /// Forces on every embedded body (empty without bodies); moments about
+    /// `reference`. Pressure: sum p_b S over the surface pieces, p_b extrapolated to
+    /// the piece centroid; viscous: mu du/dn S, du/dn one-sided at second order from
+    /// the velocity at 1.5 h and 3 h along the normal into the fluid (far enough that
+    /// the interpolation stencil stays in the fluid).
+    pub fn body_forces(&self, reference: [f64; 3]) -> Vec<BodyForce> {
+        let Some(e) = &self.embedded else {
+            return Vec::new();
+        };
+        let g = self.grid;
+        let mut out = vec![BodyForce { p_max: f64::NEG_INFINITY, ..Default::default() }; e.bodies.len()];
+        let mu_at = |id: usize| match &self.two_phase {
+            Some(tp) => {
+                let c = tp.vof.c[id].clamp(0.0, 1.0);
+                c * tp.liquid.mu + (1.0 - c) * tp.gas.mu
+            }
+            None => self.fluid.mu,
+        };
+        for p in &e.pieces {
+            let id = p.cell;
+            let n = [g.nx, g.ny, g.nz];
+            let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+            let xc = [
+                g.origin[0] + (idx[0] as f64 + 0.5) * g.h,
+                g.origin[1] + (idx[1] as f64 + 0.5) * g.h,
+                if g.is_2d() { 0.0 } else { g.origin[2] + (idx[2] as f64 + 0.5) * g.h },
+            ];
+            let gp = self.pressure_gradient(id);
+            let pb = self.p[id] + (0..3).map(|a| gp[a] * (p.centroid[a] - xc[a])).sum::<f64>();
+            let mag = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let nf = p.area.map(|v| -v / mag); // unit normal into the fluid
+            let wall = e.bodies[p.body].velocity;
+            let d = 1.5 * g.h;
+            let at = |s: f64| self.velocity_at([p.centroid[0] + s * nf[0], p.centroid[1] + s * nf[1], p.centroid[2] + s * nf[2]]);
+            let (u1, u2) = (at(d), at(2.0 * d));
+            let mu = mu_at(id);
+            let b = &mut out[p.body];
+            let mut f = [0.0; 3];
+            for a in 0..3 {
+                let dudn = (4.0 * (u1[a] - wall[a]) - (u2[a] - wall[a])) / (2.0 * d);
+                b.pressure[a] += pb * p.area[a];
+                b.viscous[a] += mu * dudn * mag;
+                f[a] = pb * p.area[a] + mu * dudn * mag;
+            }
+            let r = [p.centroid[0] - reference[0], p.centroid[1] - reference[1], p.centroid[2] - reference[2]];
+            b.moment[0] += r[1] * f[2] - r[2] * f[1];
+            b.moment[1] += r[2] * f[0] - r[0] * f[2];
+            b.moment[2] += r[0] * f[1] - r[1] * f[0];
+            b.p_max = b.p_max.max(pb);
+            b.p_mean += pb * mag;
+            b.area += mag;
+        }
+        for b in &mut out {
+            if b.area > 0.0 {
+                b.p_mean /= b.area;
+            }
+        }
+        out
+    }
+}
