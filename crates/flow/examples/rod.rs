@@ -7,6 +7,11 @@ fn main() {
     let r = flow::cases::bodies::rod_in_tube(k, n).unwrap();
     println!(
         "k={k} cells across={:.1} F/L={:.5} exact={:.5} err={:+.3}% dp/dz ratio={:.4} wall={:.1}s",
-        r.cells_across, r.force, r.exact, 100.0 * r.rel_error(), r.gradient_ratio, t.elapsed().as_secs_f64()
+        r.cells_across,
+        r.force,
+        r.exact,
+        100.0 * r.rel_error(),
+        r.gradient_ratio,
+        t.elapsed().as_secs_f64()
     );
 }

@@ -256,6 +256,32 @@ impl Embedded {
     }
 }
 
+/// Solves a 3 x 3 system by Gaussian elimination with partial pivoting (None if
+/// singular).
+fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
+    for c in 0..3 {
+        let p = (c..3).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        if m[p][c].abs() < 1e-14 * m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs())) {
+            return None;
+        }
+        m.swap(c, p);
+        r.swap(c, p);
+        for i in c + 1..3 {
+            let f = m[i][c] / m[c][c];
+            for j in c..3 {
+                m[i][j] -= f * m[c][j];
+            }
+            r[i] -= f * r[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for c in (0..3).rev() {
+        let s: f64 = (c + 1..3).map(|j| m[c][j] * x[j]).sum();
+        x[c] = (r[c] - s) / m[c][c];
+    }
+    Some(x)
+}
+
 /// Centre of face idx of component a.
 pub fn face_centre(g: &Grid, a: usize, idx: [usize; 3]) -> [f64; 3] {
     let mut x = [0.0; 3];
@@ -542,17 +568,100 @@ impl crate::ns::Solver {
         grad
     }
 
+    /// Wall-normal derivative of each velocity component at a surface piece: the
+    /// fluid faces of that component within two cells of the piece, at distance d
+    /// (the body's level function) in (0, 3h], fitted by least squares to
+    /// u - u_wall = c1 d + c2 d^2 + c3 d^3; du/dn = c1. (A polynomial in the wall
+    /// distance, third order for the normal profile; the tangential variation
+    /// averages out over the neighbourhood to first order.)
+    fn wall_gradient(&self, e: &Embedded, p: &Piece) -> [f64; 3] {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let n = [g.nx, g.ny, g.nz];
+        let id = p.cell;
+        let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+        let wall = e.bodies[p.body].velocity;
+        let two_d = g.is_2d();
+        let mut out = [0.0; 3];
+        for (a, oa) in out.iter_mut().enumerate().take(dims) {
+            let mut nf = n;
+            nf[a] += 1;
+            let (comp, ins) = match a {
+                0 => (&self.vel.x, &e.inside.x),
+                1 => (&self.vel.y, &e.inside.y),
+                _ => (&self.vel.z, &e.inside.z),
+            };
+            // normal equations of u - u_wall = sum_m c_m d^m, m = 1..=3
+            let mut mat = [[0.0f64; 3]; 3];
+            let mut rhs = [0.0f64; 3];
+            let mut count = 0usize;
+            let range = |b: usize| -> std::ops::RangeInclusive<isize> {
+                if b < dims {
+                    -2..=3
+                } else {
+                    0..=0
+                }
+            };
+            for dk in range(2) {
+                for dj in range(1) {
+                    for di in range(0) {
+                        let q = [
+                            idx[0] as isize + di,
+                            idx[1] as isize + dj,
+                            idx[2] as isize + dk,
+                        ];
+                        if (0..3).any(|b| q[b] < 0 || q[b] >= nf[b] as isize) {
+                            continue;
+                        }
+                        let q = [q[0] as usize, q[1] as usize, q[2] as usize];
+                        let f = q[0] + nf[0] * (q[1] + nf[1] * q[2]);
+                        if ins[f] > 0.0 {
+                            continue;
+                        }
+                        let x = face_centre(&g, a, q);
+                        let d = e.bodies[p.body].shape.level(x, two_d) / g.h;
+                        if d <= 0.0 || d > 3.0 {
+                            continue;
+                        }
+                        let du = comp[f] - wall[a];
+                        let phi = [d, d * d, d * d * d];
+                        for r in 0..3 {
+                            for c in 0..3 {
+                                mat[r][c] += phi[r] * phi[c];
+                            }
+                            rhs[r] += phi[r] * du;
+                        }
+                        count += 1;
+                    }
+                }
+            }
+            *oa = if count >= 3 {
+                solve3(mat, rhs).map_or(0.0, |c| c[0] / g.h)
+            } else if mat[0][0] > 0.0 {
+                rhs[0] / mat[0][0] / g.h
+            } else {
+                0.0
+            };
+        }
+        out
+    }
+
     /// Forces on every embedded body (empty without bodies); moments about
     /// `reference`. Pressure: sum p_b S over the surface pieces, p_b extrapolated to
-    /// the piece centroid; viscous: mu du/dn S, du/dn one-sided at second order from
-    /// the velocity at 1.5 h and 3 h along the normal into the fluid (far enough that
-    /// the interpolation stencil stays in the fluid).
+    /// the piece centroid; viscous: mu (du/dn) |S| with du/dn from
+    /// [`Solver::wall_gradient`] (the traction of a rigid no-slip wall).
     pub fn body_forces(&self, reference: [f64; 3]) -> Vec<BodyForce> {
         let Some(e) = &self.embedded else {
             return Vec::new();
         };
         let g = self.grid;
-        let mut out = vec![BodyForce { p_max: f64::NEG_INFINITY, ..Default::default() }; e.bodies.len()];
+        let mut out = vec![
+            BodyForce {
+                p_max: f64::NEG_INFINITY,
+                ..Default::default()
+            };
+            e.bodies.len()
+        ];
         let mu_at = |id: usize| match &self.two_phase {
             Some(tp) => {
                 let c = tp.vof.c[id].clamp(0.0, 1.0);
@@ -567,26 +676,29 @@ impl crate::ns::Solver {
             let xc = [
                 g.origin[0] + (idx[0] as f64 + 0.5) * g.h,
                 g.origin[1] + (idx[1] as f64 + 0.5) * g.h,
-                if g.is_2d() { 0.0 } else { g.origin[2] + (idx[2] as f64 + 0.5) * g.h },
+                if g.is_2d() {
+                    0.0
+                } else {
+                    g.origin[2] + (idx[2] as f64 + 0.5) * g.h
+                },
             ];
             let gp = self.pressure_gradient(id);
             let pb = self.p[id] + (0..3).map(|a| gp[a] * (p.centroid[a] - xc[a])).sum::<f64>();
             let mag = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let nf = p.area.map(|v| -v / mag); // unit normal into the fluid
-            let wall = e.bodies[p.body].velocity;
-            let d = 1.5 * g.h;
-            let at = |s: f64| self.velocity_at([p.centroid[0] + s * nf[0], p.centroid[1] + s * nf[1], p.centroid[2] + s * nf[2]]);
-            let (u1, u2) = (at(d), at(2.0 * d));
+            let dudn = self.wall_gradient(e, p);
             let mu = mu_at(id);
             let b = &mut out[p.body];
             let mut f = [0.0; 3];
             for a in 0..3 {
-                let dudn = (4.0 * (u1[a] - wall[a]) - (u2[a] - wall[a])) / (2.0 * d);
                 b.pressure[a] += pb * p.area[a];
-                b.viscous[a] += mu * dudn * mag;
-                f[a] = pb * p.area[a] + mu * dudn * mag;
+                b.viscous[a] += mu * dudn[a] * mag;
+                f[a] = pb * p.area[a] + mu * dudn[a] * mag;
             }
-            let r = [p.centroid[0] - reference[0], p.centroid[1] - reference[1], p.centroid[2] - reference[2]];
+            let r = [
+                p.centroid[0] - reference[0],
+                p.centroid[1] - reference[1],
+                p.centroid[2] - reference[2],
+            ];
             b.moment[0] += r[1] * f[2] - r[2] * f[1];
             b.moment[1] += r[2] * f[0] - r[0] * f[2];
             b.moment[2] += r[0] * f[1] - r[1] * f[0];

@@ -343,7 +343,10 @@ impl Solver {
         let mut q = [0usize; 3];
         let mut ghost: Option<(usize, usize)> = None; // (side, interior-mirrored index)
         for b in 0..3 {
-            let m = if b == a {
+            // Along a periodic normal the last face is a copy of the first: wrap to
+            // it, so that operators applied to vectors whose copies are not synced
+            // (the implicit solves) see the periodic value.
+            let m = if b == a && bcs[2 * b + 1] != Bc::Periodic {
                 n[b] as isize + 1
             } else {
                 n[b] as isize
@@ -472,7 +475,11 @@ impl Solver {
             for (si, s) in [1isize, -1].into_iter().enumerate() {
                 let (theta, body) = cross[2 * b + si];
                 if theta.is_finite() {
-                    let wall = if homogeneous { 0.0 } else { e.bodies[body].velocity[a] };
+                    let wall = if homogeneous {
+                        0.0
+                    } else {
+                        e.bodies[body].velocity[a]
+                    };
                     side[si] = (wall, theta * h);
                 } else {
                     let mut q = ii;
@@ -503,7 +510,7 @@ impl Solver {
     /// Backward-Euler viscous step: solves (1 - dt nu lap) u = w on the unknown faces,
     /// by Jacobi-preconditioned CG on the correction with homogeneous boundary
     /// conditions (the operator is symmetric positive definite).
-    fn implicit_viscous(&self, w: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
+    pub(crate) fn implicit_viscous(&self, w: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
         let hom = self.homogeneous_bc();
         let rhs = w.clone();
         let dims = self.dims() as f64;
@@ -915,6 +922,8 @@ impl Solver {
         self.apply_normal_bc_to(&mut v1);
         if self.control.implicit_viscosity {
             self.implicit_viscous(&mut v1, dt)?;
+            // the solve leaves periodic copies and outflow faces stale
+            self.apply_normal_bc_to(&mut v1);
         }
         self.project(&mut v1, dt)?;
         self.apply_normal_bc_to(&mut v1);
@@ -924,6 +933,8 @@ impl Solver {
         self.apply_normal_bc_to(&mut v2);
         if self.control.implicit_viscosity {
             self.implicit_viscous(&mut v2, dt)?;
+            // the solve leaves periodic copies and outflow faces stale
+            self.apply_normal_bc_to(&mut v2);
         }
         self.project(&mut v2, dt)?;
         let mut v = Self::axpy(&v0, 1.0, &v2);

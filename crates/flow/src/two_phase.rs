@@ -456,6 +456,7 @@ impl Solver {
         self.apply_normal_bc_to(&mut v1);
         if self.control.implicit_viscosity {
             self.implicit_stress(&mut v1, &rho1, &mat.pmu, dt)?;
+            self.apply_normal_bc_to(&mut v1);
         }
         let p_saved = self.p.clone();
         self.project(&mut v1, dt)?;
@@ -480,6 +481,7 @@ impl Solver {
         self.apply_normal_bc_to(&mut v);
         if self.control.implicit_viscosity {
             self.implicit_stress(&mut v, &rho_new, &mat.pmu, dt)?;
+            self.apply_normal_bc_to(&mut v);
         }
         self.project(&mut v, dt)?;
         self.apply_normal_bc_to(&mut v);

@@ -56,27 +56,47 @@ pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
         s.set_embedded(
             vec![
                 Body {
-                    shape: Shape::Cylinder { centre: [0.5, 0.5, 0.0], axis: 2, radius: a },
+                    shape: Shape::Cylinder {
+                        centre: [0.5, 0.5, 0.0],
+                        axis: 2,
+                        radius: a,
+                    },
                     velocity: [0.0, 0.0, u_rod],
                 },
                 Body {
-                    shape: Shape::Tube { centre: [0.5, 0.5, 0.0], axis: 2, radius: b },
+                    shape: Shape::Tube {
+                        centre: [0.5, 0.5, 0.0],
+                        axis: 2,
+                        radius: b,
+                    },
                     velocity: [0.0; 3],
                 },
             ],
             5,
         );
         s.body = [0.0, 0.0, force];
-        // Stokes flow, backward Euler with dt = 5 b^2/nu: each step roughly halves the
-        // distance to the steady state (the SSP-RK2 average), 50 steps reach it.
-        for _ in 0..50 {
-            s.step(1.0)?;
-        }
+        // Stokes flow to steady state: backward Euler with dt = 2 / lambda_1 of the
+        // gap (lambda_1 ~ (pi / gap)^2 nu) damps the slowest mode by ~0.6 per step and
+        // keeps the implicit solves well conditioned; stop when the flux settles.
+        let dt = 2.0 * (b - a).powi(2) / (PI * PI);
+        let flux = |s: &Solver| {
+            let mut q = 0.0;
+            for j in 0..n {
+                for i in 0..n {
+                    let f = grid.fz(i, j, 0);
+                    q += s.open.z[f] * s.vel.z[f] * h * h;
+                }
+            }
+            q
+        };
         let mut q = 0.0;
-        for j in 0..n {
-            for i in 0..n {
-                let f = grid.fz(i, j, 0);
-                q += s.open.z[f] * s.vel.z[f] * h * h;
+        for _ in 0..400 {
+            s.step(dt)?;
+            let q1 = flux(&s);
+            let done = (q1 - q).abs() <= 1e-11 * q1.abs().max(1e-300);
+            q = q1;
+            if done {
+                break;
             }
         }
         let fz = s.body_forces([0.5, 0.5, 0.0])[0].total()[2] / (nz as f64 * h);
@@ -96,4 +116,17 @@ pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
         exact,
         gradient_ratio: -f / g_exact,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rod_in_tube_force_within_two_percent_of_the_closed_form() {
+        // 14 cells across the tube, 3.6 in the gap: +0.8 % (0.2 % at 29 cells)
+        let r = rod_in_tube(0.5, 16).unwrap();
+        assert!(r.rel_error().abs() < 0.02, "{r:?}");
+        assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
+    }
 }
