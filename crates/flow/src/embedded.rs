@@ -256,27 +256,29 @@ impl Embedded {
     }
 }
 
-/// Solves a 3 x 3 system by Gaussian elimination with partial pivoting (None if
-/// singular).
-fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
-    for c in 0..3 {
-        let p = (c..3).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        if m[p][c].abs() < 1e-14 * m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs())) {
+/// Solves a small dense system (n <= 4) by Gaussian elimination with partial
+/// pivoting (None if singular).
+fn solve_small<const N: usize>(mut m: [[f64; N]; N], mut r: [f64; N]) -> Option<[f64; N]> {
+    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    for c in 0..N {
+        let p = (c..N).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        if m[p][c].abs() <= 1e-14 * scale {
             return None;
         }
         m.swap(c, p);
         r.swap(c, p);
-        for i in c + 1..3 {
+        for i in c + 1..N {
             let f = m[i][c] / m[c][c];
-            for j in c..3 {
-                m[i][j] -= f * m[c][j];
+            let row = m[c];
+            for (mij, mcj) in m[i].iter_mut().zip(row.iter()).skip(c) {
+                *mij -= f * mcj;
             }
             r[i] -= f * r[c];
         }
     }
-    let mut x = [0.0; 3];
-    for c in (0..3).rev() {
-        let s: f64 = (c + 1..3).map(|j| m[c][j] * x[j]).sum();
+    let mut x = [0.0; N];
+    for c in (0..N).rev() {
+        let s: f64 = (c + 1..N).map(|j| m[c][j] * x[j]).sum();
         x[c] = (r[c] - s) / m[c][c];
     }
     Some(x)
@@ -568,6 +570,105 @@ impl crate::ns::Solver {
         grad
     }
 
+    /// Cells that take part in the pressure equation (a face with a Poisson
+    /// coefficient): their pressure is determined; the others (inside, or cut cells
+    /// reached only through prescribed faces) are not.
+    fn active_cells(&self) -> Vec<bool> {
+        let g = self.grid;
+        let po = self.poisson_open();
+        let n = [g.nx, g.ny, g.nz];
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let mut act = vec![false; g.cells()];
+        for (id, ac) in act.iter_mut().enumerate() {
+            let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+            for a in 0..dims {
+                let mut nf = n;
+                nf[a] += 1;
+                let comp = match a {
+                    0 => &po.x,
+                    1 => &po.y,
+                    _ => &po.z,
+                };
+                for side in 0..2 {
+                    let mut q = idx;
+                    q[a] += side;
+                    // a domain-boundary face only counts if it couples (periodic)
+                    if (q[a] == 0 || q[a] == n[a])
+                        && self.bc[2 * a + side] != crate::bc::Bc::Periodic
+                    {
+                        continue;
+                    }
+                    if comp[q[0] + nf[0] * (q[1] + nf[1] * q[2])] > 0.0 {
+                        *ac = true;
+                    }
+                }
+            }
+        }
+        act
+    }
+
+    /// Pressure at a piece's centroid from a least-squares plane p0 + G . (x - x_b)
+    /// through the active cells within two cells of the piece (exact for a linear
+    /// pressure such as hydrostatics); None if fewer than d + 2 cells qualify.
+    fn surface_pressure(&self, p: &Piece, active: &[bool]) -> Option<f64> {
+        let g = self.grid;
+        let two_d = g.is_2d();
+        let n = [g.nx, g.ny, g.nz];
+        let id = p.cell;
+        let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+        let mut m = [[0.0f64; 4]; 4];
+        let mut r = [0.0f64; 4];
+        let mut count = 0;
+        let zr: std::ops::RangeInclusive<isize> = if two_d { 0..=0 } else { -2..=2 };
+        for dk in zr {
+            for dj in -2isize..=2 {
+                for di in -2isize..=2 {
+                    let q = [
+                        idx[0] as isize + di,
+                        idx[1] as isize + dj,
+                        idx[2] as isize + dk,
+                    ];
+                    if (0..3).any(|b| q[b] < 0 || q[b] >= n[b] as isize) {
+                        continue;
+                    }
+                    let c = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
+                    if !active[c] {
+                        continue;
+                    }
+                    let x = [
+                        g.origin[0] + (q[0] as f64 + 0.5) * g.h - p.centroid[0],
+                        g.origin[1] + (q[1] as f64 + 0.5) * g.h - p.centroid[1],
+                        if two_d {
+                            0.0
+                        } else {
+                            g.origin[2] + (q[2] as f64 + 0.5) * g.h - p.centroid[2]
+                        },
+                    ];
+                    let phi = [1.0, x[0] / g.h, x[1] / g.h, x[2] / g.h];
+                    for a in 0..4 {
+                        for b in 0..4 {
+                            m[a][b] += phi[a] * phi[b];
+                        }
+                        r[a] += phi[a] * self.p[c];
+                    }
+                    count += 1;
+                }
+            }
+        }
+        if two_d {
+            // z plays no part: pin its coefficient
+            m[3] = [0.0, 0.0, 0.0, 1.0];
+            r[3] = 0.0;
+            for row in m.iter_mut().take(3) {
+                row[3] = 0.0;
+            }
+        }
+        if count < if two_d { 4 } else { 5 } {
+            return None;
+        }
+        solve_small(m, r).map(|c| c[0])
+    }
+
     /// Wall-normal derivative of each velocity component at a surface piece: the
     /// fluid faces of that component within two cells of the piece, at distance d
     /// (the body's level function) in (0, 3h], fitted by least squares to
@@ -636,7 +737,7 @@ impl crate::ns::Solver {
                 }
             }
             *oa = if count >= 3 {
-                solve3(mat, rhs).map_or(0.0, |c| c[0] / g.h)
+                solve_small(mat, rhs).map_or(0.0, |c| c[0] / g.h)
             } else if mat[0][0] > 0.0 {
                 rhs[0] / mat[0][0] / g.h
             } else {
@@ -655,6 +756,7 @@ impl crate::ns::Solver {
             return Vec::new();
         };
         let g = self.grid;
+        let active = self.active_cells();
         let mut out = vec![
             BodyForce {
                 p_max: f64::NEG_INFINITY,
@@ -682,8 +784,10 @@ impl crate::ns::Solver {
                     g.origin[2] + (idx[2] as f64 + 0.5) * g.h
                 },
             ];
-            let gp = self.pressure_gradient(id);
-            let pb = self.p[id] + (0..3).map(|a| gp[a] * (p.centroid[a] - xc[a])).sum::<f64>();
+            let pb = self.surface_pressure(p, &active).unwrap_or_else(|| {
+                let gp = self.pressure_gradient(id);
+                self.p[id] + (0..3).map(|a| gp[a] * (p.centroid[a] - xc[a])).sum::<f64>()
+            });
             let mag = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
             let dudn = self.wall_gradient(e, p);
             let mu = mu_at(id);

@@ -112,7 +112,7 @@ impl Grid {
 }
 
 /// One value per face, for each axis (z empty in 2-D).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct FaceFields {
     /// x-faces.
     pub x: Vec<f64>,

@@ -197,8 +197,11 @@ impl Solver {
         mul(&mut self.open.y, &e.fractions.face.y);
         mul(&mut self.open.z, &e.fractions.face.z);
         self.embedded = Some(e);
-        self.mg = Self::build_mg(&self.grid, &self.bc, &self.open, &self.face_rho);
+        self.mg = Self::build_mg(&self.grid, &self.bc, &self.poisson_open(), &self.face_rho);
         self.mg.symmetric = self.control.symmetric_multigrid;
+        let mut v = std::mem::take(&mut self.vel);
+        self.reset_inside_faces(&mut v);
+        self.vel = v;
         self.apply_normal_bc();
     }
 
@@ -541,8 +544,9 @@ impl Solver {
                 for k in 0..nf[2] {
                     for j in 0..nf[1] {
                         for i in 0..nf[0] {
-                            if self.is_unknown(a, [i, j, k][a]) {
-                                buf[Self::fi(&n, a, [i, j, k])] = 1.0;
+                            let f = Self::fi(&n, a, [i, j, k]);
+                            if self.is_unknown(a, [i, j, k][a]) && !self.is_inside(a, f) {
+                                buf[f] = 1.0;
                             }
                         }
                     }
@@ -622,6 +626,15 @@ impl Solver {
     /// extrapolates outflow faces (zero normal gradient).
     pub(crate) fn apply_normal_bc_to(&self, v: &mut FaceFields) {
         self.apply_domain_bc_to(v);
+        self.reset_inside_faces(v);
+    }
+
+    /// Sets the faces whose centre lies inside a body to the body's velocity. They are
+    /// prescribed: their flux (open part x body velocity) enters the divergence, but
+    /// they carry no Poisson coefficient and take no pressure correction, so that a
+    /// prescribed face never spoils the projected field (a still tank stays still to
+    /// round-off).
+    pub(crate) fn reset_inside_faces(&self, v: &mut FaceFields) {
         if let Some(e) = &self.embedded {
             for a in 0..self.dims() {
                 let (vv, ins, own) = match a {
@@ -636,6 +649,28 @@ impl Solver {
                 }
             }
         }
+    }
+
+    /// Open fractions of the Poisson coefficients: closed on prescribed (inside) faces.
+    pub(crate) fn poisson_open(&self) -> FaceFields {
+        let mut o = self.open.clone();
+        if let Some(e) = &self.embedded {
+            let mul = |a: &mut Vec<f64>, i: &Vec<f64>| {
+                a.iter_mut().zip(i).for_each(|(x, y)| *x *= 1.0 - y)
+            };
+            mul(&mut o.x, &e.inside.x);
+            mul(&mut o.y, &e.inside.y);
+            mul(&mut o.z, &e.inside.z);
+        }
+        o
+    }
+
+    /// Whether face f of component a lies inside an embedded body.
+    #[inline]
+    pub(crate) fn is_inside(&self, a: usize, f: usize) -> bool {
+        self.embedded
+            .as_ref()
+            .is_some_and(|e| Self::comp(&e.inside, a)[f] > 0.0)
     }
 
     /// The domain-boundary part of [`Solver::apply_normal_bc_to`].
@@ -721,6 +756,9 @@ impl Solver {
         self.for_each_face(&mut out, |a, idx, o| {
             if !self.is_unknown(a, idx[a]) {
                 return;
+            }
+            if self.is_inside(a, Self::fi(&n, a, idx)) {
+                return; // prescribed
             }
             let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
             let at = |d: [isize; 3]| self.vel_at(v, a, [ii[0] + d[0], ii[1] + d[1], ii[2] + d[2]]);
@@ -818,17 +856,21 @@ impl Solver {
         Ok(())
     }
 
-    /// v -= scale beta grad(phi) on every face (zero normal gradient at walls and
+    /// v -= dt grad(phi) / rho on every open face (zero normal gradient at walls and
     /// inflow, phi = 0 on outflow faces, wrapping on periodic sides).
     pub(crate) fn subtract_gradient(&self, v: &mut FaceFields, phi: &[f64], dt: f64) {
         let n = self.n();
         let h = self.grid.h;
         self.for_each_face(v, |a, idx, o| {
             let f = Self::fi(&n, a, idx);
-            let beta = Self::comp(&self.open, a)[f] / Self::comp(&self.face_rho, a)[f];
-            if beta == 0.0 {
+            // The velocity takes grad(phi) / rho on every open face; the open fraction
+            // belongs to the fluxes (the divergence and the Poisson coefficients
+            // open / rho), not to the velocity: with it here a partly open face would
+            // not balance rho g against grad p, and a still tank would move.
+            if Self::comp(&self.open, a)[f] == 0.0 || self.is_inside(a, f) {
                 return;
             }
+            let beta = 1.0 / Self::comp(&self.face_rho, a)[f];
             let cell = |ia: usize| {
                 let mut c = idx;
                 c[a] = ia;

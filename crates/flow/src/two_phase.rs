@@ -240,6 +240,9 @@ impl Solver {
             if !self.is_unknown(a, idx[a]) {
                 return (0.0, 0.0);
             }
+            if self.is_inside(a, Self::fi(&n, a, idx)) {
+                return (0.0, 0.0); // prescribed (see `reset_inside_faces`)
+            }
             let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
             let (mut dmass, mut dmom) = (0.0, 0.0);
             for b in 0..dims {
@@ -320,10 +323,10 @@ impl Solver {
                 .collect();
             let mut out = FaceFields::filled(&self.grid, 0.0);
             self.for_each_face(&mut out, |a, idx, o| {
-                if !self.is_unknown(a, idx[a]) {
+                let f = Self::fi(&n, a, idx);
+                if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
                     return;
                 }
-                let f = Self::fi(&n, a, idx);
                 let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
                 let r = if with_rho {
                     Self::comp(rho, a)[f] * Self::comp(u, a)[f]
@@ -496,7 +499,7 @@ impl Solver {
     /// Uses `rho` as the face density of the projection (rebuilds the multigrid).
     fn set_face_density(&mut self, rho: FaceFields) {
         self.face_rho = rho;
-        self.mg = Self::build_mg(&self.grid, &self.bc, &self.open, &self.face_rho);
+        self.mg = Self::build_mg(&self.grid, &self.bc, &self.poisson_open(), &self.face_rho);
         self.mg.symmetric = self.control.symmetric_multigrid;
     }
 }

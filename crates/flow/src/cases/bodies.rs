@@ -129,4 +129,121 @@ mod tests {
         assert!(r.rel_error().abs() < 0.02, "{r:?}");
         assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
     }
+
+    #[test]
+    fn still_tank_buoyancy_and_rest() {
+        // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
+        // at rest to round-off
+        for y in [0.35, 0.6] {
+            let r = buoyancy_tank(2, 64, y).unwrap();
+            assert!((r.force / r.exact - 1.0).abs() < 5e-3, "{r:?}");
+            assert!(r.u_max < 1e-12, "{r:?}");
+            assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+        }
+    }
+}
+
+/// Result of the still-tank buoyancy case.
+#[derive(Debug, Clone, Copy)]
+pub struct Buoyancy {
+    /// 2 or 3.
+    pub dims: usize,
+    /// Cells per unit length.
+    pub n: usize,
+    /// Computed vertical pressure force on the body.
+    pub force: f64,
+    /// Weight of the displaced liquid and gas, rho_l g V_l + rho_g g V_g.
+    pub exact: f64,
+    /// Largest |u| after the run.
+    pub u_max: f64,
+    /// Relative change of the liquid volume.
+    pub volume_drift: f64,
+}
+
+/// A disc (2-D) or ball (3-D) of radius 0.15 at rest in a closed unit box of water
+/// (rho 1000, mu 1e-3) under air (1.2, 1.8e-5), g = 9.81, the free surface flat at
+/// y = 0.6; the body's centre at height `y_body` (0.35: fully submerged; 0.6: half).
+/// 20 two-phase steps of 1 ms from rest; the pressure force must equal the weight of
+/// the displaced fluid and the fluid must stay at rest. The liquid fraction is that
+/// of the whole cell (the solid's part counts as the fluid it replaces), so the face
+/// densities, hence rho g, vary with height only.
+pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, FlowError> {
+    let h = 1.0 / n as f64;
+    let grid = if dims == 2 {
+        Grid::new_2d(n, n, h)
+    } else {
+        Grid::new_3d(n, n, n, h)
+    };
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = if dims == 2 {
+        [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic]
+    } else {
+        [wall; 6]
+    };
+    let water = Fluid {
+        rho: 1000.0,
+        mu: 1e-3,
+    };
+    let air = Fluid {
+        rho: 1.2,
+        mu: 1.8e-5,
+    };
+    let g0 = 9.81;
+    let level = 0.6;
+    let r = 0.15;
+    let mut s = Solver::new(grid, bc, water);
+    // whole-cell liquid fraction below the flat surface
+    let c: Vec<f64> = (0..grid.cells())
+        .map(|id| {
+            let j = (id / grid.nx) % grid.ny;
+            ((level - j as f64 * h) / h).clamp(0.0, 1.0)
+        })
+        .collect();
+    s.set_two_phase(c, water, air);
+    s.body = [0.0, -g0, 0.0];
+    s.control.poisson_tol = 1e-13;
+    let centre = [0.5, y_body, if dims == 2 { 0.0 } else { 0.5 }];
+    s.set_embedded(
+        vec![Body {
+            shape: Shape::Sphere { centre, radius: r },
+            velocity: [0.0; 3],
+        }],
+        5,
+    );
+    let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    for _ in 0..20 {
+        s.step(1e-3)?;
+    }
+    let u_max = s
+        .vel
+        .x
+        .iter()
+        .chain(&s.vel.y)
+        .chain(&s.vel.z)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let force = s.body_forces(centre)[0].pressure[1];
+    // submerged part of the body below the surface (cap of a disc / ball)
+    let depth = (level - (y_body - r)).clamp(0.0, 2.0 * r); // height of the part below
+    let (v_total, v_below) = if dims == 2 {
+        let seg = |hh: f64| {
+            // area of the circular segment of height hh
+            r * r * ((r - hh) / r).acos() - (r - hh) * (2.0 * r * hh - hh * hh).sqrt()
+        };
+        (PI * r * r, seg(depth))
+    } else {
+        (
+            4.0 / 3.0 * PI * r.powi(3),
+            PI * depth * depth * (3.0 * r - depth) / 3.0,
+        )
+    };
+    let exact = g0 * (water.rho * v_below + air.rho * (v_total - v_below));
+    let vol1 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    Ok(Buoyancy {
+        dims,
+        n,
+        force,
+        exact,
+        u_max,
+        volume_drift: (vol1 - vol0) / vol0,
+    })
 }
