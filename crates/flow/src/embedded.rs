@@ -438,8 +438,8 @@ mod tests {
         let mut net = [0.0f64; 3];
         let mut area = 0.0;
         for p in &e.pieces {
-            for a in 0..3 {
-                net[a] += p.area[a];
+            for (n, a) in net.iter_mut().zip(p.area) {
+                *n += a;
             }
             area += p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
             // the centroids lie on the sphere to the plane-fit error
@@ -568,6 +568,40 @@ impl crate::ns::Solver {
             };
         }
         grad
+    }
+
+    /// Surface pressure at each piece of [`Embedded::pieces`] (same order).
+    pub fn surface_pressures(&self) -> Vec<f64> {
+        let Some(e) = &self.embedded else {
+            return Vec::new();
+        };
+        let active = self.active_cells();
+        e.pieces
+            .iter()
+            .map(|p| self.piece_pressure(p, &active))
+            .collect()
+    }
+
+    /// Pressure at a piece's centroid: the least-squares plane, or (too few active
+    /// neighbours) the cell's pressure extrapolated with its one-sided gradient.
+    fn piece_pressure(&self, p: &Piece, active: &[bool]) -> f64 {
+        self.surface_pressure(p, active).unwrap_or_else(|| {
+            let g = self.grid;
+            let n = [g.nx, g.ny, g.nz];
+            let id = p.cell;
+            let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+            let xc = [
+                g.origin[0] + (idx[0] as f64 + 0.5) * g.h,
+                g.origin[1] + (idx[1] as f64 + 0.5) * g.h,
+                if g.is_2d() {
+                    0.0
+                } else {
+                    g.origin[2] + (idx[2] as f64 + 0.5) * g.h
+                },
+            ];
+            let gp = self.pressure_gradient(id);
+            self.p[id] + (0..3).map(|a| gp[a] * (p.centroid[a] - xc[a])).sum::<f64>()
+        })
     }
 
     /// Cells that take part in the pressure equation (a face with a Poisson
@@ -755,7 +789,6 @@ impl crate::ns::Solver {
         let Some(e) = &self.embedded else {
             return Vec::new();
         };
-        let g = self.grid;
         let active = self.active_cells();
         let mut out = vec![
             BodyForce {
@@ -773,21 +806,7 @@ impl crate::ns::Solver {
         };
         for p in &e.pieces {
             let id = p.cell;
-            let n = [g.nx, g.ny, g.nz];
-            let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
-            let xc = [
-                g.origin[0] + (idx[0] as f64 + 0.5) * g.h,
-                g.origin[1] + (idx[1] as f64 + 0.5) * g.h,
-                if g.is_2d() {
-                    0.0
-                } else {
-                    g.origin[2] + (idx[2] as f64 + 0.5) * g.h
-                },
-            ];
-            let pb = self.surface_pressure(p, &active).unwrap_or_else(|| {
-                let gp = self.pressure_gradient(id);
-                self.p[id] + (0..3).map(|a| gp[a] * (p.centroid[a] - xc[a])).sum::<f64>()
-            });
+            let pb = self.piece_pressure(p, &active);
             let mag = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
             let dudn = self.wall_gradient(e, p);
             let mu = mu_at(id);

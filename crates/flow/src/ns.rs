@@ -811,7 +811,8 @@ impl Solver {
         out
     }
 
-    /// Divergence of a face field times the open fractions, per cell.
+    /// Divergence of a face field times the open fractions, per cell, with the flux
+    /// of moving embedded surfaces.
     pub fn divergence(&self, v: &FaceFields) -> Vec<f64> {
         let n = self.n();
         let g = self.grid;
@@ -836,6 +837,16 @@ impl Solver {
                     *o = s / h;
                 }
             });
+        if let Some(e) = &self.embedded {
+            // A moving body's surface inside a cut cell sweeps fluid: its flux U . S
+            // (S the wetted area vector, out of the fluid) closes the cell's balance,
+            // so that the constraint is on the velocity relative to the body.
+            let hd = if g.is_2d() { h * h } else { h * h * h };
+            for p in &e.pieces {
+                let u = e.bodies[p.body].velocity;
+                d[p.cell] += (u[0] * p.area[0] + u[1] * p.area[1] + u[2] * p.area[2]) / hd;
+            }
+        }
         d
     }
 

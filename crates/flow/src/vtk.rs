@@ -129,6 +129,80 @@ pub fn write_vti(path: &Path, s: &Solver, extra: &[(&str, &[f64])]) -> io::Resul
     write_atomic(path, x.as_bytes())
 }
 
+/// Writes the embedded bodies' surface as VTK XML PolyData (`.vtp`): one polygon
+/// (3-D) or line (2-D) per cut cell, with the surface pressure, the body index and the
+/// wetted area as cell data. Without bodies the surface is empty.
+pub fn write_vtp(path: &Path, s: &Solver) -> io::Result<()> {
+    let pieces = s.embedded.as_ref().map_or(&[][..], |e| &e.pieces[..]);
+    let pressure = s.surface_pressures();
+    let two_d = s.grid.is_2d();
+    let npts: usize = pieces.iter().map(|p| p.polygon.len()).sum();
+    let mut x = String::new();
+    let _ = writeln!(x, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(
+        x,
+        "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n<PolyData>"
+    );
+    let (nl, np) = if two_d {
+        (pieces.len(), 0)
+    } else {
+        (0, pieces.len())
+    };
+    let _ = writeln!(
+        x,
+        "<Piece NumberOfPoints=\"{npts}\" NumberOfVerts=\"0\" NumberOfLines=\"{nl}\" NumberOfStrips=\"0\" NumberOfPolys=\"{np}\">"
+    );
+    let _ = writeln!(
+        x,
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">"
+    );
+    for p in pieces {
+        for v in &p.polygon {
+            let _ = writeln!(x, "{:.12e} {:.12e} {:.12e}", v[0], v[1], v[2]);
+        }
+    }
+    let _ = writeln!(x, "</DataArray>\n</Points>");
+    let tag = if two_d { "Lines" } else { "Polys" };
+    let _ = writeln!(
+        x,
+        "<{tag}>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">"
+    );
+    let mut k = 0usize;
+    let mut offsets = Vec::with_capacity(pieces.len());
+    for p in pieces {
+        let ids: Vec<String> = (k..k + p.polygon.len()).map(|i| i.to_string()).collect();
+        let _ = writeln!(x, "{}", ids.join(" "));
+        k += p.polygon.len();
+        offsets.push(k);
+    }
+    let _ = writeln!(
+        x,
+        "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">"
+    );
+    let off: Vec<String> = offsets.iter().map(|o| o.to_string()).collect();
+    let _ = writeln!(x, "{}\n</DataArray>\n</{tag}>", off.join(" "));
+    let _ = writeln!(x, "<CellData Scalars=\"pressure\">");
+    let column = |x: &mut String, name: &str, v: &mut dyn Iterator<Item = f64>| {
+        let _ = writeln!(
+            x,
+            "<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">"
+        );
+        let vals: Vec<String> = v.map(|a| format!("{a:.9e}")).collect();
+        let _ = writeln!(x, "{}\n</DataArray>", vals.join(" "));
+    };
+    column(&mut x, "pressure", &mut pressure.iter().copied());
+    column(&mut x, "body", &mut pieces.iter().map(|p| p.body as f64));
+    column(
+        &mut x,
+        "area",
+        &mut pieces
+            .iter()
+            .map(|p| p.area.iter().map(|a| a * a).sum::<f64>().sqrt()),
+    );
+    let _ = writeln!(x, "</CellData>\n</Piece>\n</PolyData>\n</VTKFile>");
+    write_atomic(path, x.as_bytes())
+}
+
 /// Writes a ParaView collection listing (time, file) pairs.
 pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> io::Result<()> {
     let mut x = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n");

@@ -45,3 +45,51 @@ fn vti_reads_back() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn vtp_surface_reads_back() {
+    use flow::embedded::Body;
+    use flow::shapes::Shape;
+    let g = Grid::new_3d(8, 8, 8, 0.125);
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let mut s = Solver::new(g, [wall; 6], Fluid { rho: 1.0, mu: 0.1 });
+    s.set_embedded(
+        vec![Body {
+            shape: Shape::Sphere {
+                centre: [0.5, 0.5, 0.5],
+                radius: 0.3,
+            },
+            velocity: [0.0; 3],
+        }],
+        4,
+    );
+    for (i, p) in s.p.iter_mut().enumerate() {
+        *p = i as f64;
+    }
+    let dir = std::env::temp_dir().join(format!("flow-vtp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("body.vtp");
+    flow::vtk::write_vtp(&f, &s).unwrap();
+    let vtk = vtkio::Vtk::import(&f).expect("vtkio reads our .vtp");
+    let pieces = s.embedded.as_ref().unwrap().pieces.len();
+    if let vtkio::model::DataSet::PolyData { pieces: ps, .. } = vtk.data {
+        let piece = match &ps[0] {
+            vtkio::model::Piece::Inline(p) => p.clone(),
+            _ => panic!("inline piece expected"),
+        };
+        assert_eq!(piece.polys.as_ref().map(|p| p.num_cells()), Some(pieces));
+        let arr = piece.data.cell.iter().find_map(|a| match a {
+            vtkio::model::Attribute::DataArray(d) if d.name == "pressure" => Some(d.data.clone()),
+            _ => None,
+        });
+        let vals: Vec<f64> = arr.unwrap().cast_into::<f64>().unwrap();
+        let want = s.surface_pressures();
+        assert_eq!(vals.len(), want.len());
+        for (a, b) in vals.iter().zip(&want) {
+            assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()));
+        }
+    } else {
+        panic!("not PolyData");
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

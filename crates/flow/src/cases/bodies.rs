@@ -118,31 +118,6 @@ pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rod_in_tube_force_within_two_percent_of_the_closed_form() {
-        // 14 cells across the tube, 3.6 in the gap: +0.8 % (0.2 % at 29 cells)
-        let r = rod_in_tube(0.5, 16).unwrap();
-        assert!(r.rel_error().abs() < 0.02, "{r:?}");
-        assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
-    }
-
-    #[test]
-    fn still_tank_buoyancy_and_rest() {
-        // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
-        // at rest to round-off
-        for y in [0.35, 0.6] {
-            let r = buoyancy_tank(2, 64, y).unwrap();
-            assert!((r.force / r.exact - 1.0).abs() < 5e-3, "{r:?}");
-            assert!(r.u_max < 1e-12, "{r:?}");
-            assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
-        }
-    }
-}
-
 /// Result of the still-tank buoyancy case.
 #[derive(Debug, Clone, Copy)]
 pub struct Buoyancy {
@@ -246,4 +221,81 @@ pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, Flo
         u_max,
         volume_drift: (vol1 - vol0) / vol0,
     })
+}
+
+/// Result of the added-mass case.
+#[derive(Debug, Clone, Copy)]
+pub struct AddedMass {
+    /// Cells per sphere radius.
+    pub cells_per_radius: f64,
+    /// Box side over sphere radius.
+    pub box_over_radius: f64,
+    /// Computed added mass over the displaced mass.
+    pub coefficient: f64,
+}
+
+/// Potential-flow added mass of a sphere of radius R = `box_over_radius`^-1 in the
+/// closed unit box of ideal fluid (rho = 1): the sphere starts impulsively with
+/// velocity U = 1 over one step dt, the projection gives the pressure of that
+/// acceleration, and the pressure force is -(m_a) U / dt. Reference: m_a = 0.5 rho V
+/// in unbounded fluid; the walls raise it by O((R/L)^3).
+pub fn added_mass(n: usize, box_over_radius: f64) -> Result<AddedMass, FlowError> {
+    let h = 1.0 / n as f64;
+    let grid = Grid::new_3d(n, n, n, h);
+    let r = 1.0 / box_over_radius;
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let mut s = Solver::new(grid, [wall; 6], Fluid { rho: 1.0, mu: 0.0 });
+    s.control.poisson_tol = 1e-12;
+    let centre = [0.5, 0.5, 0.5];
+    s.set_embedded(
+        vec![Body {
+            shape: Shape::Sphere { centre, radius: r },
+            velocity: [1.0, 0.0, 0.0],
+        }],
+        5,
+    );
+    let dt = 1e-3;
+    let mut v = crate::grid::FaceFields::filled(&grid, 0.0);
+    s.apply_normal_bc_to(&mut v);
+    s.project(&mut v, dt)?;
+    let f = s.body_forces(centre)[0].pressure[0];
+    let displaced = 4.0 / 3.0 * PI * r.powi(3);
+    Ok(AddedMass {
+        cells_per_radius: r / h,
+        box_over_radius,
+        coefficient: -f * dt / displaced,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rod_in_tube_force_within_two_percent_of_the_closed_form() {
+        // 14 cells across the tube, 3.6 in the gap: +0.8 % (0.2 % at 29 cells)
+        let r = rod_in_tube(0.5, 16).unwrap();
+        assert!(r.rel_error().abs() < 0.02, "{r:?}");
+        assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
+    }
+
+    #[test]
+    fn still_tank_buoyancy_and_rest() {
+        // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
+        // at rest to round-off
+        for y in [0.35, 0.6] {
+            let r = buoyancy_tank(2, 64, y).unwrap();
+            assert!((r.force / r.exact - 1.0).abs() < 5e-3, "{r:?}");
+            assert!(r.u_max < 1e-12, "{r:?}");
+            assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn added_mass_of_a_sphere() {
+        // 8 cells per radius in a box of 8 radii: -3.0 % (the walls add ~+2.6 %,
+        // the grid ~-5.5 %); 16 cells: +2.4 %
+        let r = added_mass(64, 8.0).unwrap();
+        assert!((r.coefficient / 0.5 - 1.0).abs() < 0.05, "{r:?}");
+    }
 }
