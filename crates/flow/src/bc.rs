@@ -21,6 +21,14 @@ pub enum Bc {
         /// Volume fraction of the entering fluid.
         fraction: f64,
     },
+    /// Plane-Poiseuille inflow of liquid: normal velocity 4 u_max s (1 - s), s in
+    /// [0, 1] the position across the side along the next axis (y for the x sides, z
+    /// for the y sides, x for the z sides); zero tangential velocity.
+    ParabolicInflow {
+        /// Centreline velocity (into the domain on the low side; give it negative on a
+        /// high side).
+        u_max: f64,
+    },
     /// Zero pressure, zero normal gradient of velocity.
     Outflow,
     /// Mirror plane: like free slip.
@@ -46,8 +54,17 @@ impl Bc {
             Bc::Wall { velocity } | Bc::Inflow { velocity, .. } => {
                 2.0 * velocity[component] - interior
             }
+            Bc::ParabolicInflow { .. } => -interior,
             Bc::FreeSlip | Bc::Symmetry | Bc::Outflow => interior,
             Bc::Periodic => unreachable!("periodic sides wrap instead of using ghosts"),
+        }
+    }
+
+    /// Prescribed normal velocity at position `s` in [0, 1] across the side.
+    pub fn normal_velocity_at(&self, normal: usize, s: f64) -> Option<f64> {
+        match self {
+            Bc::ParabolicInflow { u_max } => Some(4.0 * u_max * s * (1.0 - s)),
+            other => other.normal_velocity(normal),
         }
     }
 
@@ -57,6 +74,8 @@ impl Bc {
         match self {
             Bc::Wall { .. } | Bc::FreeSlip | Bc::Symmetry => Some(0.0),
             Bc::Inflow { velocity, .. } => Some(velocity[normal]),
+            // the profile's mean; see `normal_velocity_at` for the local value
+            Bc::ParabolicInflow { u_max } => Some(2.0 / 3.0 * u_max),
             Bc::Outflow | Bc::Periodic => None,
         }
     }

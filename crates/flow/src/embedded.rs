@@ -645,11 +645,33 @@ impl crate::ns::Solver {
     /// through the active cells within two cells of the piece (exact for a linear
     /// pressure such as hydrostatics); None if fewer than d + 2 cells qualify.
     fn surface_pressure(&self, p: &Piece, active: &[bool]) -> Option<f64> {
+        self.pressure_fit(p.cell, p.centroid, active)
+    }
+
+    /// Pressure at a point (e.g. on a body's surface) from the least-squares plane
+    /// through the active cells within two cells of the point's cell.
+    pub fn pressure_at(&self, x: [f64; 3]) -> Option<f64> {
+        let g = self.grid;
+        let n = [g.nx, g.ny, g.nz];
+        let mut q = [0usize; 3];
+        for a in 0..3 {
+            q[a] = (((x[a] - g.origin[a]) / g.h).floor().max(0.0) as usize).min(n[a] - 1);
+        }
+        self.pressure_fit(g.c(q[0], q[1], q[2]), x, &self.active_cells())
+    }
+
+    fn pressure_fit(&self, id: usize, at: [f64; 3], active: &[bool]) -> Option<f64> {
         let g = self.grid;
         let two_d = g.is_2d();
         let n = [g.nx, g.ny, g.nz];
-        let id = p.cell;
         let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+        let p = Piece {
+            cell: id,
+            body: 0,
+            area: [0.0; 3],
+            centroid: at,
+            polygon: Vec::new(),
+        };
         let mut m = [[0.0f64; 4]; 4];
         let mut r = [0.0f64; 4];
         let mut count = 0;

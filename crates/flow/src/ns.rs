@@ -387,6 +387,7 @@ impl Solver {
     pub(crate) fn homogeneous_bc(&self) -> [Bc; 6] {
         self.bc.map(|b| match b {
             Bc::Wall { .. } => Bc::Wall { velocity: [0.0; 3] },
+            Bc::ParabolicInflow { .. } => Bc::Wall { velocity: [0.0; 3] },
             Bc::Inflow { fraction, .. } => Bc::Inflow {
                 velocity: [0.0; 3],
                 fraction,
@@ -703,7 +704,12 @@ impl Solver {
                                 ii[a] = if side == 0 { 1 } else { n[a] - 1 };
                                 Some(Self::comp(v, a)[Self::fi(&n, a, ii)])
                             }
-                            other => other.normal_velocity(a),
+                            other => {
+                                // position across the side along the next axis
+                                let t = (a + 1) % self.dims();
+                                let s = (idx[t] as f64 + 0.5) / n[t] as f64;
+                                other.normal_velocity_at(a, s)
+                            }
                         };
                         if let Some(x) = val {
                             match a {

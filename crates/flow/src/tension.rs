@@ -104,6 +104,7 @@ impl<'a> Fractions<'a> {
             q[a] = match self.bc[side] {
                 Bc::Periodic => x.rem_euclid(n[a]) as usize,
                 Bc::Inflow { fraction, .. } => return fraction,
+                Bc::ParabolicInflow { .. } => return 1.0,
                 // mirror about the boundary, clamped for very small grids
                 _ => {
                     let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };

@@ -173,6 +173,7 @@ impl Vof {
             match self.bc[side] {
                 Bc::Periodic => q[a] = x.rem_euclid(n[a]) as usize,
                 Bc::Inflow { fraction, .. } => return fraction,
+                Bc::ParabolicInflow { .. } => return 1.0,
                 _ => q[a] = if x < 0 { 0 } else { (n[a] - 1) as usize },
             }
         }

@@ -299,3 +299,107 @@ mod tests {
         assert!((r.coefficient / 0.5 - 1.0).abs() < 0.05, "{r:?}");
     }
 }
+
+/// Result of the confined-cylinder benchmark.
+#[derive(Debug, Clone)]
+pub struct ConfinedCylinder {
+    /// Cells across the channel height.
+    pub ny: usize,
+    /// Cells per cylinder diameter.
+    pub cells_per_diameter: f64,
+    /// Drag coefficient 2 F_x / (rho U^2 D).
+    pub c_d: f64,
+    /// Lift coefficient.
+    pub c_l: f64,
+    /// p(0.15, 0.2) - p(0.25, 0.2).
+    pub delta_p: f64,
+    /// Recirculation length behind the cylinder.
+    pub l_a: f64,
+    /// Simulated time and the relative change of C_D over its last unit of time.
+    pub t: f64,
+    /// Relative change of C_D over the last time unit.
+    pub settled: f64,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// Schafer & Turek (1996) 2D-1: channel [0, 2.2] x [0, 0.41] (the length rounded to
+/// whole cells), cylinder D = 0.1 at (0.2, 0.2), rho = 1, nu = 1e-3, parabolic inflow
+/// with U_m = 0.3, outflow at the right, Re = 20; run from rest to steady state
+/// (C_D changing by less than 1e-6 over a time unit, or t = `t_max`).
+pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, FlowError> {
+    let hh = 0.41;
+    let h = hh / ny as f64;
+    let nx = ((2.2 / h / 8.0).round() as usize) * 8;
+    let grid = Grid::new_2d(nx, ny, h);
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [
+        Bc::ParabolicInflow { u_max: 0.3 },
+        Bc::Outflow,
+        wall,
+        wall,
+        Bc::Periodic,
+        Bc::Periodic,
+    ];
+    let mut s = Solver::new(grid, bc, Fluid { rho: 1.0, mu: 1e-3 });
+    // The no-slip stencil's wall distance can be a small fraction of h: explicit
+    // viscosity would need a step below theta h^2 / nu.
+    s.control.implicit_viscosity = true;
+    let centre = [0.2, 0.2, 0.0];
+    s.set_embedded(
+        vec![Body {
+            shape: Shape::Sphere { centre, radius: 0.05 },
+            velocity: [0.0; 3],
+        }],
+        5,
+    );
+    let (u_mean, d) = (0.2, 0.1);
+    let coeff = |s: &Solver| {
+        let f = s.body_forces(centre)[0].total();
+        (2.0 * f[0] / (u_mean * u_mean * d), 2.0 * f[1] / (u_mean * u_mean * d))
+    };
+    let mut steps = 0;
+    let mut last_check = (0.0, f64::NAN);
+    let mut settled = f64::INFINITY;
+    while s.t < t_max {
+        let dt = s.stable_dt();
+        s.step(dt)?;
+        steps += 1;
+        if s.t - last_check.0 >= 1.0 {
+            let (cd, _) = coeff(&s);
+            settled = ((cd - last_check.1) / cd).abs();
+            last_check = (s.t, cd);
+            if settled < 1e-6 {
+                break;
+            }
+        }
+    }
+    let (c_d, c_l) = coeff(&s);
+    let pa = s.pressure_at([0.15, 0.2, 0.0]).unwrap_or(f64::NAN);
+    let pb = s.pressure_at([0.25, 0.2, 0.0]).unwrap_or(f64::NAN);
+    // recirculation: first sign change of u on y = 0.2 behind the cylinder
+    let mut l_a = f64::NAN;
+    let mut prev = (0.25, s.velocity_at([0.25 + 1e-9, 0.2, 0.0])[0]);
+    let mut x = 0.25;
+    while x < 0.6 {
+        x += 0.05 * h;
+        let u = s.velocity_at([x, 0.2, 0.0])[0];
+        if prev.1 < 0.0 && u >= 0.0 {
+            let xr = prev.0 + (x - prev.0) * (-prev.1) / (u - prev.1);
+            l_a = xr - 0.25;
+            break;
+        }
+        prev = (x, u);
+    }
+    Ok(ConfinedCylinder {
+        ny,
+        cells_per_diameter: d / h,
+        c_d,
+        c_l,
+        delta_p: pa - pb,
+        l_a,
+        t: s.t,
+        settled,
+        steps,
+    })
+}
