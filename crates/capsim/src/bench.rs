@@ -67,6 +67,40 @@ pub fn flow_bench(threads: usize, sizes: &[usize]) -> Result<Vec<String>> {
             "two-phase solver (VOF, surface tension, consistent transport), rising bubble 128 x 256, {threads} thread(s): {:.2e} cell-steps/s",
             (cells * 10) as f64 / dt
         ));
+        // Cost of embedded solids: a 64 x 32 x 32 channel (periodic along x, driven
+        // by a body force, implicit viscosity) with and without a tube and a capsule.
+        for solids in [false, true] {
+            use flow::embedded::Body;
+            use flow::shapes::Shape;
+            let g = flow::grid::Grid::new_3d(64, 32, 32, 1.0 / 32.0);
+            let wall = flow::bc::Bc::Wall { velocity: [0.0; 3] };
+            let p = flow::bc::Bc::Periodic;
+            let mut s = flow::ns::Solver::new(g, [p, p, wall, wall, wall, wall], flow::ns::Fluid { rho: 1.0, mu: 0.01 });
+            s.control.implicit_viscosity = true;
+            s.body = [1.0, 0.0, 0.0];
+            if solids {
+                s.set_embedded(
+                    vec![
+                        Body { shape: Shape::Tube { centre: [0.0, 0.5, 0.5], axis: 0, radius: 0.45 }, velocity: [0.0; 3] },
+                        Body {
+                            shape: Shape::Capsule { centre: [1.0, 0.5, 0.35], axis: 0, radius: 0.1, length: 0.3, cap: 0.1 },
+                            velocity: [0.0; 3],
+                        },
+                    ],
+                    4,
+                );
+            }
+            let t = Instant::now();
+            for _ in 0..5 {
+                s.step(0.01)?;
+            }
+            let dt = t.elapsed().as_secs_f64();
+            lines.push(format!(
+                "channel 64 x 32 x 32, implicit viscosity, {}, {threads} thread(s): {:.2e} cell-steps/s",
+                if solids { "with tube and capsule" } else { "no solids" },
+                (g.cells() * 5) as f64 / dt
+            ));
+        }
         Ok(lines)
     })
 }

@@ -111,6 +111,7 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
     dam_break_section(s, quick)?;
     static_drop_section(s, quick)?;
     bubble_section(s, figs, quick)?;
+    bodies_section(s, quick)?;
     let _ =
         writeln!(
         s,
@@ -127,7 +128,12 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
 }
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 3] = ["static-drop", "rising-bubble", "dam-break"];
+pub const FLOW_CASES: [&str; 4] = [
+    "static-drop",
+    "rising-bubble",
+    "dam-break",
+    "embedded-bodies",
+];
 
 /// Runs one flow case and writes `dir/NAME.md` (plots under `dir/validation/`).
 pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
@@ -138,6 +144,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
         "static-drop" => static_drop_section(&mut s, quick)?,
         "rising-bubble" => bubble_section(&mut s, &figs, quick)?,
         "dam-break" => dam_break_section(&mut s, quick)?,
+        "embedded-bodies" => bodies_section(&mut s, quick)?,
         other => bail!(
             "validate --only: unknown case '{other}'; allowed: {}",
             FLOW_CASES.join(", ")
@@ -169,6 +176,173 @@ fn dam_break_section(s: &mut String, quick: bool) -> Result<()> {
         100.0 * d2.max_rel_error,
         d.volume_drift
     );
+    Ok(())
+}
+
+/// Embedded solid bodies (issue 4): fractions, rod in a tube, still-tank buoyancy,
+/// added mass, confined cylinder.
+fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
+    use flow::cases::bodies;
+    use flow::shapes::{fractions, Shape};
+    let _ = writeln!(
+        s,
+        "## Embedded bodies (crate `flow`, `embedded` and `shapes`)\n"
+    );
+    let _ = writeln!(
+        s,
+        "### `solid-fractions`: sphere of radius 8 cells on 24^3\n\n| subdivision depth | relative volume error | time |\n|---|---|---|"
+    );
+    let g = flow::grid::Grid::new_3d(24, 24, 24, 1.0 / 24.0);
+    let sphere = Shape::Sphere {
+        centre: [0.51, 0.49, 0.5],
+        radius: 8.0 / 24.0,
+    };
+    let exact = sphere.exact_volume(false).unwrap_or(f64::NAN);
+    for depth in if quick { vec![4] } else { vec![2, 4, 5] } {
+        let t = std::time::Instant::now();
+        let f = fractions(&g, &sphere, depth);
+        let v: f64 = f.cell.iter().map(|c| (1.0 - c) * g.h.powi(3)).sum();
+        let _ = writeln!(
+            s,
+            "| {depth} | {:.1e} | {:.2} s |",
+            (v - exact) / exact,
+            t.elapsed().as_secs_f64()
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n### `rod-in-tube`: rod moving axially in a closed tube, Stokes flow, 3-D (closed form in \
+         `stokes_bodies.md`)\n\nTube radius b = 0.45 in a unit square section, 4 periodic cells along the axis; \
+         the zero-net-flux condition and the end force come from two linear runs (see `flow::cases::bodies`). \
+         Target: within 2 %.\n\n| k = a/b | cells across the tube | F/L computed | closed form | error | dp/dz / closed form |\n|---|---|---|---|---|---|"
+    );
+    let runs: &[(f64, usize)] = if quick {
+        &[(0.5, 16)]
+    } else {
+        &[(0.3, 16), (0.3, 32), (0.5, 16), (0.5, 32)]
+    };
+    for &(k, n) in runs {
+        let r = bodies::rod_in_tube(k, n)?;
+        let _ = writeln!(
+            s,
+            "| {k} | {:.1} | {:.4} | {:.4} | {:+.2} % | {:.4} |",
+            r.cells_across,
+            r.force,
+            r.exact,
+            100.0 * r.rel_error(),
+            r.gradient_ratio
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n### `buoyancy-tank`: body at rest in a still water/air tank (rho 1000/1.2, g = 9.81)\n\n\
+         Pressure force against the weight of the displaced water and air; largest velocity after 20 steps of \
+         1 ms from rest. Targets: within 0.5 %, velocities below 1e-8.\n\n\
+         | dims | cells per unit | body | force / exact - 1 | max abs(u) | liquid volume drift |\n|---|---|---|---|---|---|"
+    );
+    let runs: &[(usize, usize)] = if quick {
+        &[(2, 32), (2, 64)]
+    } else {
+        &[(2, 32), (2, 64), (2, 128), (3, 32)]
+    };
+    let mut prev: Option<f64> = None;
+    let mut orders = Vec::new();
+    for &(dims, n) in runs {
+        for (y, label) in [(0.35, "submerged"), (0.6, "floating (half)")] {
+            let r = bodies::buoyancy_tank(dims, n, y)?;
+            let e = r.force / r.exact - 1.0;
+            let _ = writeln!(
+                s,
+                "| {dims} | {n} | {label} | {:+.3} % | {:.1e} | {:.1e} |",
+                100.0 * e,
+                r.u_max,
+                r.volume_drift
+            );
+            if dims == 2 && y == 0.35 {
+                if let Some(p) = prev {
+                    orders.push(format!("{:.2}", (p / e).abs().log2()));
+                }
+                prev = Some(e);
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nObserved order of the surface force (2-D, submerged, successive grids): {}.\n",
+        orders.join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "### `added-mass`: sphere started impulsively in ideal fluid in a closed box\n\n\
+         One projection gives the pressure of the acceleration; the added mass is its force over the \
+         acceleration. Reference 0.5 of the displaced mass (unbounded); the box walls raise it by \
+         C (R/L)^3, C taken from two box sizes at the same resolution. Target: within 3 %.\n\n\
+         | cells per radius | box side / R | m_a / (rho V) | error vs 0.5 |\n|---|---|---|---|"
+    );
+    let runs: &[(usize, f64)] = if quick {
+        &[(32, 8.0), (64, 8.0)]
+    } else {
+        &[(32, 8.0), (64, 8.0), (64, 16.0), (128, 8.0), (128, 16.0)]
+    };
+    let mut results = Vec::new();
+    for &(n, l) in runs {
+        let r = bodies::added_mass(n, l)?;
+        let _ = writeln!(
+            s,
+            "| {:.0} | {l} | {:.4} | {:+.2} % |",
+            r.cells_per_radius,
+            r.coefficient,
+            100.0 * (r.coefficient / 0.5 - 1.0)
+        );
+        results.push(r);
+    }
+    // wall correction from the two box sizes at 8 cells per radius
+    let find = |cpr: f64, l: f64| {
+        results
+            .iter()
+            .find(|r| (r.cells_per_radius - cpr).abs() < 1e-9 && r.box_over_radius == l)
+            .map(|r| r.coefficient)
+    };
+    if let (Some(a8), Some(a16), Some(b8)) = (find(8.0, 8.0), find(8.0, 16.0), find(16.0, 8.0)) {
+        let c = (a8 - a16) / (1.0 / 512.0 - 1.0 / 4096.0);
+        let unbounded = b8 - c / 512.0;
+        let _ = writeln!(
+            s,
+            "\nWall coefficient C = {c:.2}; at 16 cells per radius the unbounded estimate is {unbounded:.4} \
+             ({:+.2} % from 0.5).\n",
+            100.0 * (unbounded / 0.5 - 1.0)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "### `confined-cylinder`: Schafer & Turek (1996) 2D-1, Re = 20\n\n\
+         Targets: C_D within 1 % of 5.5795 and Delta p within 1 % of 0.11752.\n\n\
+         | cells across H | cells per D | steps | C_D | error | C_L | Delta p | error | L_a |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let _ = writeln!(
+        s,
+        "| reference | | | 5.5795 | | 0.010619 | 0.11752 | | 0.0847 |"
+    );
+    for &ny in if quick {
+        &[16usize][..]
+    } else {
+        &[16, 32, 64][..]
+    } {
+        let r = bodies::confined_cylinder(ny, 30.0)?;
+        let _ = writeln!(
+            s,
+            "| {ny} | {:.1} | {} | {:.4} | {:+.2} % | {:.4} | {:.5} | {:+.2} % | {:.4} |",
+            r.cells_per_diameter,
+            r.steps,
+            r.c_d,
+            100.0 * (r.c_d / 5.5795 - 1.0),
+            r.c_l,
+            r.delta_p,
+            100.0 * (r.delta_p / 0.11752 - 1.0),
+            r.l_a
+        );
+    }
+    let _ = writeln!(s);
     Ok(())
 }
 

@@ -284,6 +284,35 @@ fn solve_small<const N: usize>(mut m: [[f64; N]; N], mut r: [f64; N]) -> Option<
     Some(x)
 }
 
+/// Gaussian elimination with partial pivoting on a small dense system (None if
+/// singular to 1e-12 of its largest entry).
+fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
+    let n = r.len();
+    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
+        if m[p][c].abs() <= 1e-12 * scale {
+            return None;
+        }
+        m.swap(c, p);
+        r.swap(c, p);
+        for i in c + 1..n {
+            let f = m[i][c] / m[c][c];
+            for j in c..n {
+                let v = m[c][j];
+                m[i][j] -= f * v;
+            }
+            r[i] -= f * r[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for c in (0..n).rev() {
+        let s: f64 = (c + 1..n).map(|j| m[c][j] * x[j]).sum();
+        x[c] = (r[c] - s) / m[c][c];
+    }
+    Some(x)
+}
+
 /// Centre of face idx of component a.
 pub fn face_centre(g: &Grid, a: usize, idx: [usize; 3]) -> [f64; 3] {
     let mut x = [0.0; 3];
@@ -660,25 +689,48 @@ impl crate::ns::Solver {
         self.pressure_fit(g.c(q[0], q[1], q[2]), x, &self.active_cells())
     }
 
+    /// Least-squares polynomial through the pressures of the active cells around
+    /// cell `id`, evaluated at `at`: quadratic over the 5^d block (the pressure near a
+    /// stagnation point is curved; a plane over that block smooths it), falling back
+    /// to a plane over the 3^d block where too few cells are active.
     fn pressure_fit(&self, id: usize, at: [f64; 3], active: &[bool]) -> Option<f64> {
+        self.poly_fit(id, at, active, 2, true)
+            .or_else(|| self.poly_fit(id, at, active, 1, false))
+    }
+
+    fn poly_fit(
+        &self,
+        id: usize,
+        at: [f64; 3],
+        active: &[bool],
+        reach: isize,
+        quadratic: bool,
+    ) -> Option<f64> {
         let g = self.grid;
         let two_d = g.is_2d();
+        let dims = if two_d { 2 } else { 3 };
         let n = [g.nx, g.ny, g.nz];
         let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
-        let p = Piece {
-            cell: id,
-            body: 0,
-            area: [0.0; 3],
-            centroid: at,
-            polygon: Vec::new(),
+        let basis = |x: [f64; 3]| -> Vec<f64> {
+            let mut b = vec![1.0];
+            b.extend_from_slice(&x[..dims]);
+            if quadratic {
+                for i in 0..dims {
+                    for j in i..dims {
+                        b.push(x[i] * x[j]);
+                    }
+                }
+            }
+            b
         };
-        let mut m = [[0.0f64; 4]; 4];
-        let mut r = [0.0f64; 4];
+        let m_len = basis([0.0; 3]).len();
+        let mut m = vec![vec![0.0f64; m_len]; m_len];
+        let mut r = vec![0.0f64; m_len];
         let mut count = 0;
-        let zr: std::ops::RangeInclusive<isize> = if two_d { 0..=0 } else { -2..=2 };
+        let zr: std::ops::RangeInclusive<isize> = if two_d { 0..=0 } else { -reach..=reach };
         for dk in zr {
-            for dj in -2isize..=2 {
-                for di in -2isize..=2 {
+            for dj in -reach..=reach {
+                for di in -reach..=reach {
                     let q = [
                         idx[0] as isize + di,
                         idx[1] as isize + dj,
@@ -691,38 +743,25 @@ impl crate::ns::Solver {
                     if !active[c] {
                         continue;
                     }
-                    let x = [
-                        g.origin[0] + (q[0] as f64 + 0.5) * g.h - p.centroid[0],
-                        g.origin[1] + (q[1] as f64 + 0.5) * g.h - p.centroid[1],
-                        if two_d {
-                            0.0
-                        } else {
-                            g.origin[2] + (q[2] as f64 + 0.5) * g.h - p.centroid[2]
-                        },
-                    ];
-                    let phi = [1.0, x[0] / g.h, x[1] / g.h, x[2] / g.h];
-                    for a in 0..4 {
-                        for b in 0..4 {
-                            m[a][b] += phi[a] * phi[b];
+                    let mut x = [0.0; 3];
+                    for a in 0..dims {
+                        x[a] = (g.origin[a] + (q[a] as f64 + 0.5) * g.h - at[a]) / g.h;
+                    }
+                    let phi = basis(x);
+                    for i in 0..m_len {
+                        for j in 0..m_len {
+                            m[i][j] += phi[i] * phi[j];
                         }
-                        r[a] += phi[a] * self.p[c];
+                        r[i] += phi[i] * self.p[c];
                     }
                     count += 1;
                 }
             }
         }
-        if two_d {
-            // z plays no part: pin its coefficient
-            m[3] = [0.0, 0.0, 0.0, 1.0];
-            r[3] = 0.0;
-            for row in m.iter_mut().take(3) {
-                row[3] = 0.0;
-            }
-        }
-        if count < if two_d { 4 } else { 5 } {
+        if count < m_len + 1 {
             return None;
         }
-        solve_small(m, r).map(|c| c[0])
+        solve_dense(m, r).map(|c| c[0])
     }
 
     /// Wall-normal derivative of each velocity component at a surface piece: the

@@ -348,7 +348,10 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
     let centre = [0.2, 0.2, 0.0];
     s.set_embedded(
         vec![Body {
-            shape: Shape::Sphere { centre, radius: 0.05 },
+            shape: Shape::Sphere {
+                centre,
+                radius: 0.05,
+            },
             velocity: [0.0; 3],
         }],
         5,
@@ -356,7 +359,10 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
     let (u_mean, d) = (0.2, 0.1);
     let coeff = |s: &Solver| {
         let f = s.body_forces(centre)[0].total();
-        (2.0 * f[0] / (u_mean * u_mean * d), 2.0 * f[1] / (u_mean * u_mean * d))
+        (
+            2.0 * f[0] / (u_mean * u_mean * d),
+            2.0 * f[1] / (u_mean * u_mean * d),
+        )
     };
     let mut steps = 0;
     let mut last_check = (0.0, f64::NAN);
