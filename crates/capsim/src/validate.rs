@@ -331,18 +331,25 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
         let r = bodies::confined_cylinder(ny, 30.0)?;
         let _ = writeln!(
             s,
-            "| {ny} | {:.1} | {} | {:.4} | {:+.2} % | {:.4} | {:.5} | {:+.2} % | {:.4} |",
+            "| {ny} | {:.1} | {} | {:.4} | {:+.2} % | {:.4} | {:.4} | {:.5} | {:+.2} % | {:.4} |",
             r.cells_per_diameter,
             r.steps,
             r.c_d,
             100.0 * (r.c_d / 5.5795 - 1.0),
+            r.c_d_pressure,
             r.c_l,
             r.delta_p,
             100.0 * (r.delta_p / 0.11752 - 1.0),
             r.l_a
         );
     }
-    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "\nNOT MET: the cylinder converges at about first order. The viscous part is the weak one: the \
+         traction fit over three cells from the wall cannot follow the boundary layer at these resolutions \
+         (at 16 cells across H it moves from 2.23 to 2.73 when the fit is narrowed from 3 h to 2 h). \
+         Haberman & Sayre (sphere in a tube) is not run yet.\n"
+    );
     Ok(())
 }
 

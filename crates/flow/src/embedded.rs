@@ -256,34 +256,6 @@ impl Embedded {
     }
 }
 
-/// Solves a small dense system (n <= 4) by Gaussian elimination with partial
-/// pivoting (None if singular).
-fn solve_small<const N: usize>(mut m: [[f64; N]; N], mut r: [f64; N]) -> Option<[f64; N]> {
-    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
-    for c in 0..N {
-        let p = (c..N).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        if m[p][c].abs() <= 1e-14 * scale {
-            return None;
-        }
-        m.swap(c, p);
-        r.swap(c, p);
-        for i in c + 1..N {
-            let f = m[i][c] / m[c][c];
-            let row = m[c];
-            for (mij, mcj) in m[i].iter_mut().zip(row.iter()).skip(c) {
-                *mij -= f * mcj;
-            }
-            r[i] -= f * r[c];
-        }
-    }
-    let mut x = [0.0; N];
-    for c in (0..N).rev() {
-        let s: f64 = (c + 1..N).map(|j| m[c][j] * x[j]).sum();
-        x[c] = (r[c] - s) / m[c][c];
-    }
-    Some(x)
-}
-
 /// Gaussian elimination with partial pivoting on a small dense system (None if
 /// singular to 1e-12 of its largest entry).
 fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
@@ -296,11 +268,11 @@ fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
         }
         m.swap(c, p);
         r.swap(c, p);
+        let pivot = m[c].clone();
         for i in c + 1..n {
-            let f = m[i][c] / m[c][c];
-            for j in c..n {
-                let v = m[c][j];
-                m[i][j] -= f * v;
+            let f = m[i][c] / pivot[c];
+            for (mij, pj) in m[i].iter_mut().zip(&pivot).skip(c) {
+                *mij -= f * pj;
             }
             r[i] -= f * r[c];
         }
@@ -689,13 +661,14 @@ impl crate::ns::Solver {
         self.pressure_fit(g.c(q[0], q[1], q[2]), x, &self.active_cells())
     }
 
-    /// Least-squares polynomial through the pressures of the active cells around
-    /// cell `id`, evaluated at `at`: quadratic over the 5^d block (the pressure near a
-    /// stagnation point is curved; a plane over that block smooths it), falling back
-    /// to a plane over the 3^d block where too few cells are active.
+    /// Least-squares plane through the pressures of the active cells around cell
+    /// `id`, evaluated at `at`: over the 3^d block, or the 5^d block where too few
+    /// cells are active. (A plane over 5^d smooths the curved pressure near a
+    /// stagnation point; a quadratic over 5^d overshoots when extrapolated to the
+    /// wall: the added mass moved from -3 % to +6 % at 8 cells per radius.)
     fn pressure_fit(&self, id: usize, at: [f64; 3], active: &[bool]) -> Option<f64> {
-        self.poly_fit(id, at, active, 2, true)
-            .or_else(|| self.poly_fit(id, at, active, 1, false))
+        self.poly_fit(id, at, active, 1, false)
+            .or_else(|| self.poly_fit(id, at, active, 2, false))
     }
 
     fn poly_fit(
@@ -832,7 +805,8 @@ impl crate::ns::Solver {
                 }
             }
             *oa = if count >= 3 {
-                solve_small(mat, rhs).map_or(0.0, |c| c[0] / g.h)
+                solve_dense(mat.iter().map(|r| r.to_vec()).collect(), rhs.to_vec())
+                    .map_or(0.0, |c| c[0] / g.h)
             } else if mat[0][0] > 0.0 {
                 rhs[0] / mat[0][0] / g.h
             } else {

@@ -267,39 +267,6 @@ pub fn added_mass(n: usize, box_over_radius: f64) -> Result<AddedMass, FlowError
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rod_in_tube_force_within_two_percent_of_the_closed_form() {
-        // 14 cells across the tube, 3.6 in the gap: +0.8 % (0.2 % at 29 cells)
-        let r = rod_in_tube(0.5, 16).unwrap();
-        assert!(r.rel_error().abs() < 0.02, "{r:?}");
-        assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
-    }
-
-    #[test]
-    fn still_tank_buoyancy_and_rest() {
-        // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
-        // at rest to round-off
-        for y in [0.35, 0.6] {
-            let r = buoyancy_tank(2, 64, y).unwrap();
-            assert!((r.force / r.exact - 1.0).abs() < 5e-3, "{r:?}");
-            assert!(r.u_max < 1e-12, "{r:?}");
-            assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
-        }
-    }
-
-    #[test]
-    fn added_mass_of_a_sphere() {
-        // 8 cells per radius in a box of 8 radii: -3.0 % (the walls add ~+2.6 %,
-        // the grid ~-5.5 %); 16 cells: +2.4 %
-        let r = added_mass(64, 8.0).unwrap();
-        assert!((r.coefficient / 0.5 - 1.0).abs() < 0.05, "{r:?}");
-    }
-}
-
 /// Result of the confined-cylinder benchmark.
 #[derive(Debug, Clone)]
 pub struct ConfinedCylinder {
@@ -309,6 +276,8 @@ pub struct ConfinedCylinder {
     pub cells_per_diameter: f64,
     /// Drag coefficient 2 F_x / (rho U^2 D).
     pub c_d: f64,
+    /// Its pressure part (the rest is viscous).
+    pub c_d_pressure: f64,
     /// Lift coefficient.
     pub c_l: f64,
     /// p(0.15, 0.2) - p(0.25, 0.2).
@@ -381,6 +350,8 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
         }
     }
     let (c_d, c_l) = coeff(&s);
+    let f = s.body_forces(centre)[0];
+    let c_d_pressure = 2.0 * f.pressure[0] / (u_mean * u_mean * d);
     let pa = s.pressure_at([0.15, 0.2, 0.0]).unwrap_or(f64::NAN);
     let pb = s.pressure_at([0.25, 0.2, 0.0]).unwrap_or(f64::NAN);
     // recirculation: first sign change of u on y = 0.2 behind the cylinder
@@ -401,6 +372,7 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
         ny,
         cells_per_diameter: d / h,
         c_d,
+        c_d_pressure,
         c_l,
         delta_p: pa - pb,
         l_a,
@@ -408,4 +380,44 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
         settled,
         steps,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rod_in_tube_force_within_two_percent_of_the_closed_form() {
+        // 14 cells across the tube, 3.6 in the gap: +0.8 % (0.2 % at 29 cells)
+        let r = rod_in_tube(0.5, 16).unwrap();
+        assert!(r.rel_error().abs() < 0.02, "{r:?}");
+        assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
+    }
+
+    #[test]
+    fn still_tank_buoyancy_and_rest() {
+        // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
+        // at rest to round-off
+        for y in [0.35, 0.6] {
+            let r = buoyancy_tank(2, 64, y).unwrap();
+            assert!((r.force / r.exact - 1.0).abs() < 5e-3, "{r:?}");
+            assert!(r.u_max < 1e-12, "{r:?}");
+            assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn added_mass_of_a_sphere() {
+        // 8 cells per radius in boxes of 8 and 16 radii (+4.5 %, +1.9 %); the walls'
+        // C (R/L)^3 removed, the unbounded estimate is within 3 % of 0.5 (+1.5 %)
+        let a = added_mass(64, 8.0).unwrap();
+        let b = added_mass(128, 16.0).unwrap();
+        let c = (a.coefficient - b.coefficient) / (1.0 / 512.0 - 1.0 / 4096.0);
+        let unbounded = b.coefficient - c / 4096.0;
+        assert!(
+            (unbounded / 0.5 - 1.0).abs() < 0.03,
+            "{a:?} {b:?} -> {unbounded}"
+        );
+        assert!(c > 0.0, "walls must raise the added mass: C = {c}");
+    }
 }
