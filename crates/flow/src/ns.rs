@@ -1000,6 +1000,11 @@ impl Solver {
         for x in v.x.iter_mut().chain(v.y.iter_mut()).chain(v.z.iter_mut()) {
             *x *= 0.5;
         }
+        self.accept(v, dt)
+    }
+
+    /// Ends a step: boundary values, a finiteness check, the new velocity and time.
+    pub(crate) fn accept(&mut self, mut v: FaceFields, dt: f64) -> Result<(), FlowError> {
         self.apply_normal_bc_to(&mut v);
         if v.x.iter().chain(&v.y).chain(&v.z).any(|x| !x.is_finite()) {
             return Err(FlowError::Diverged { t: self.t });

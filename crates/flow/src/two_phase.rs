@@ -487,13 +487,7 @@ impl Solver {
             self.apply_normal_bc_to(&mut v);
         }
         self.project(&mut v, dt)?;
-        self.apply_normal_bc_to(&mut v);
-        if v.x.iter().chain(&v.y).chain(&v.z).any(|x| !x.is_finite()) {
-            return Err(FlowError::Diverged { t: self.t });
-        }
-        self.vel = v;
-        self.t += dt;
-        Ok(())
+        self.accept(v, dt)
     }
 
     /// Uses `rho` as the face density of the projection (rebuilds the multigrid).

@@ -158,26 +158,10 @@ impl Vof {
         s * hd
     }
 
-    /// Fraction at a possibly out-of-range cell (boundary ghosts).
+    /// Fraction at a possibly out-of-range cell (boundary ghosts: wrap, inflow
+    /// fraction, mirror; one layer deep the mirror is the boundary cell itself).
     fn at(&self, c: &[f64], idx: [isize; 3]) -> f64 {
-        let g = &self.grid;
-        let n = [g.nx as isize, g.ny as isize, g.nz as isize];
-        let mut q = [0usize; 3];
-        for a in 0..3 {
-            let x = idx[a];
-            if x >= 0 && x < n[a] {
-                q[a] = x as usize;
-                continue;
-            }
-            let side = 2 * a + usize::from(x >= n[a]);
-            match self.bc[side] {
-                Bc::Periodic => q[a] = x.rem_euclid(n[a]) as usize,
-                Bc::Inflow { fraction, .. } => return fraction,
-                Bc::ParabolicInflow { .. } => return 1.0,
-                _ => q[a] = if x < 0 { 0 } else { (n[a] - 1) as usize },
-            }
-        }
-        c[g.c(q[0], q[1], q[2])]
+        crate::tension::Fractions::new(self.grid, &self.bc, c).at(idx)
     }
 
     /// Youngs normal (pointing out of the liquid, -grad c), l1-normalised: central
