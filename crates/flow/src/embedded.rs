@@ -872,3 +872,98 @@ impl crate::ns::Solver {
         out
     }
 }
+
+impl crate::ns::Solver {
+    /// Pressure at a point by (bi/tri)linear interpolation of the cell values.
+    pub fn pressure_interpolated(&self, x: [f64; 3]) -> f64 {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let n = [g.nx, g.ny, g.nz];
+        let mut base = [0usize; 3];
+        let mut w = [0.0; 3];
+        for b in 0..dims {
+            let s = ((x[b] - g.origin[b]) / g.h - 0.5).clamp(0.0, (n[b] - 1) as f64);
+            let i0 = (s.floor() as usize).min(n[b].saturating_sub(2));
+            base[b] = i0;
+            w[b] = s - i0 as f64;
+        }
+        let mut v = 0.0;
+        for m in 0..(1usize << dims) {
+            let mut idx = base;
+            let mut wt = 1.0;
+            for b in 0..dims {
+                let up = (m >> b) & 1 == 1;
+                if up {
+                    idx[b] = (idx[b] + 1).min(n[b] - 1);
+                }
+                wt *= if up { w[b] } else { 1.0 - w[b] };
+            }
+            v += wt * self.p[g.c(idx[0], idx[1], idx[2])];
+        }
+        v
+    }
+
+    /// Force of a steady flow on whatever lies inside the box [lo, hi] (snapped to
+    /// grid lines), from the momentum balance of the fluid in it:
+    ///
+    ///   F = integral over the box surface of (sigma . n - rho u (u . n)) dA,
+    ///   sigma = -p I + mu (grad u + grad u^T),
+    ///
+    /// sampled at the centres of the cell faces that make up the surface (velocity
+    /// and pressure interpolated, derivatives by central differences over one cell).
+    /// Away from the bodies the fields are smooth, so this is second order where the
+    /// wall traction is not. Single phase; valid for steady flow (no d/dt term).
+    pub fn control_volume_force(&self, lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let h = g.h;
+        let (rho, mu) = (self.fluid.rho, self.fluid.mu);
+        let snap = |x: f64, a: usize| ((x - g.origin[a]) / h).round() as isize;
+        let ilo: Vec<isize> = (0..dims).map(|a| snap(lo[a], a)).collect();
+        let ihi: Vec<isize> = (0..dims).map(|a| snap(hi[a], a)).collect();
+        let area = if dims == 2 { h } else { h * h };
+        let mut f = [0.0; 3];
+        for a in 0..dims {
+            let tang: Vec<usize> = (0..dims).filter(|&b| b != a).collect();
+            for (side, sign) in [(ilo[a], -1.0), (ihi[a], 1.0)] {
+                // all face centres of this side
+                let r1 = ilo[tang[0]]..ihi[tang[0]];
+                let r2: Vec<isize> = if dims == 3 {
+                    (ilo[tang[1]]..ihi[tang[1]]).collect()
+                } else {
+                    vec![0]
+                };
+                for i1 in r1 {
+                    for &i2 in &r2 {
+                        let mut x = [0.0; 3];
+                        x[a] = g.origin[a] + side as f64 * h;
+                        x[tang[0]] = g.origin[tang[0]] + (i1 as f64 + 0.5) * h;
+                        if dims == 3 {
+                            x[tang[1]] = g.origin[tang[1]] + (i2 as f64 + 0.5) * h;
+                        }
+                        let u = self.velocity_at(x);
+                        let p = self.pressure_interpolated(x);
+                        // grad u: d u_b / d x_c
+                        let mut grad = [[0.0; 3]; 3];
+                        for c in 0..dims {
+                            let (mut xp, mut xm) = (x, x);
+                            xp[c] += 0.5 * h;
+                            xm[c] -= 0.5 * h;
+                            let (up, um) = (self.velocity_at(xp), self.velocity_at(xm));
+                            for b in 0..dims {
+                                grad[b][c] = (up[b] - um[b]) / h;
+                            }
+                        }
+                        // outward normal n = sign e_a
+                        for b in 0..dims {
+                            let sigma =
+                                -if a == b { p } else { 0.0 } + mu * (grad[b][a] + grad[a][b]);
+                            f[b] += sign * (sigma - rho * u[b] * u[a]) * area;
+                        }
+                    }
+                }
+            }
+        }
+        f
+    }
+}

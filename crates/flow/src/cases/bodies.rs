@@ -278,6 +278,9 @@ pub struct ConfinedCylinder {
     pub c_d: f64,
     /// Its pressure part (the rest is viscous).
     pub c_d_pressure: f64,
+    /// C_D from the momentum balance of the box [0.1, 0.3] x [0.1, 0.31] around the
+    /// cylinder ([`Solver::control_volume_force`]).
+    pub c_d_box: f64,
     /// Lift coefficient.
     pub c_l: f64,
     /// p(0.15, 0.2) - p(0.25, 0.2).
@@ -352,6 +355,8 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
     let (c_d, c_l) = coeff(&s);
     let f = s.body_forces(centre)[0];
     let c_d_pressure = 2.0 * f.pressure[0] / (u_mean * u_mean * d);
+    let fb = s.control_volume_force([0.1, 0.1, 0.0], [0.3, 0.31, 0.0]);
+    let c_d_box = 2.0 * fb[0] / (u_mean * u_mean * d);
     let pa = s.pressure_at([0.15, 0.2, 0.0]).unwrap_or(f64::NAN);
     let pb = s.pressure_at([0.25, 0.2, 0.0]).unwrap_or(f64::NAN);
     // recirculation: first sign change of u on y = 0.2 behind the cylinder
@@ -373,6 +378,7 @@ pub fn confined_cylinder(ny: usize, t_max: f64) -> Result<ConfinedCylinder, Flow
         cells_per_diameter: d / h,
         c_d,
         c_d_pressure,
+        c_d_box,
         c_l,
         delta_p: pa - pb,
         l_a,
