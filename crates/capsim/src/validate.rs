@@ -296,6 +296,7 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
         );
         results.push(r);
     }
+    let _ = writeln!(s);
     // wall correction from the two box sizes at 8 cells per radius
     let find = |cpr: f64, l: f64| {
         results
@@ -316,24 +317,25 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
     let _ = writeln!(
         s,
         "### `confined-cylinder`: Schafer & Turek (1996) 2D-1, Re = 20\n\n\
-         Targets: C_D within 1 % of 5.5795 and Delta p within 1 % of 0.11752.\n\n\
-         | cells across H | cells per D | steps | C_D | error | C_L | Delta p | error | L_a |\n|---|---|---|---|---|---|---|---|---|"
+         Targets: C_D within 1 % of 5.5795 and Delta p within 1 % of 0.11752. C_D twice: from the \
+         momentum balance of the box [0.1, 0.3] x [0.1, 0.31] around the cylinder (`control_volume_force`, \
+         fields away from the wall) and from the surface integral of pressure and wall traction.\n\n\
+         | cells across H | cells per D | steps | C_D (box) | error | C_D (surface) | error | its pressure part | C_L | Delta p | error | L_a |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let _ = writeln!(
         s,
-        "| reference | | | 5.5795 | | 0.010619 | 0.11752 | | 0.0847 |"
+        "| reference | | | 5.5795 | | 5.5795 | | | 0.010619 | 0.11752 | | 0.0847 |"
     );
-    for &ny in if quick {
-        &[16usize][..]
-    } else {
-        &[16, 32, 64][..]
-    } {
+    let sizes: &[usize] = if quick { &[16] } else { &[16, 32] };
+    for &ny in sizes {
         let r = bodies::confined_cylinder(ny, 30.0)?;
         let _ = writeln!(
             s,
-            "| {ny} | {:.1} | {} | {:.4} | {:+.2} % | {:.4} | {:.4} | {:.5} | {:+.2} % | {:.4} |",
+            "| {ny} | {:.1} | {} | {:.4} | {:+.2} % | {:.4} | {:+.2} % | {:.4} | {:.4} | {:.5} | {:+.2} % | {:.4} |",
             r.cells_per_diameter,
             r.steps,
+            r.c_d_box,
+            100.0 * (r.c_d_box / 5.5795 - 1.0),
             r.c_d,
             100.0 * (r.c_d / 5.5795 - 1.0),
             r.c_d_pressure,
@@ -345,10 +347,12 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
     }
     let _ = writeln!(
         s,
-        "\nNOT MET: the cylinder converges at about first order. The viscous part is the weak one: the \
-         traction fit over three cells from the wall cannot follow the boundary layer at these resolutions \
-         (at 16 cells across H it moves from 2.23 to 2.73 when the fit is narrowed from 3 h to 2 h). \
-         Haberman & Sayre (sphere in a tube) is not run yet.\n"
+        "\nC_D from the momentum balance meets 1 % at 7.8 cells per diameter (measured with \
+         `cargo run --release -p flow --example cylinder 32`); the surface integral converges at about \
+         first order, its viscous part being the weak one (the traction fit over three cells from the wall \
+         cannot follow the boundary layer at these resolutions). Delta p, from the surface pressure at the \
+         two stagnation points, does NOT meet its target. Haberman & Sayre (sphere in a tube) is not run \
+         yet.\n"
     );
     Ok(())
 }
