@@ -137,6 +137,12 @@ pub const FLOW_CASES: [&str; 4] = [
 
 /// Runs one flow case and writes `dir/NAME.md` (plots under `dir/validation/`).
 pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
+    if !FLOW_CASES.contains(&name) {
+        bail!(
+            "validate --only: unknown case '{name}'; allowed: {}",
+            FLOW_CASES.join(", ")
+        );
+    }
     let figs = dir.join("validation");
     std::fs::create_dir_all(&figs)?;
     let mut s = String::new();

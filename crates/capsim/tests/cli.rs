@@ -104,3 +104,19 @@ fn unknown_scenario_is_an_error() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("scenario1"));
 }
+
+#[test]
+fn unknown_validation_case_lists_the_allowed_ones() {
+    let dir = tmpdir("only");
+    let o = capsim()
+        .args(["validate", "--only", "static-dorp", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("static-dorp") && err.contains("rising-bubble"),
+        "{err}"
+    );
+}
