@@ -566,12 +566,16 @@ impl Solver {
             .zip(flat(&self.face_rho))
             .map(|(mu, rho)| 1.0 / (1.0 + dt * mu / rho * 2.0 * dims / h2))
             .collect();
+        // Relative to the right-hand side, or to the initial residual where the
+        // right-hand side vanishes (a flow started by a moving wall alone).
+        let r0 = r.iter().map(|a| a * a).sum::<f64>().sqrt();
         let bnorm = flat(&rhs)
             .iter()
             .zip(&mask)
             .map(|(b, m)| m * b * b)
             .sum::<f64>()
             .sqrt()
+            .max(r0)
             .max(1e-300);
         let mut x = vec![0.0; r.len()];
         if self.embedded.is_some() {

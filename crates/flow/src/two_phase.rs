@@ -363,6 +363,7 @@ impl Solver {
             .map(|((u, r), d)| if d > 0.0 { (u * r).powi(2) } else { 0.0 })
             .sum::<f64>()
             .sqrt()
+            .max(r.iter().map(|a| a * a).sum::<f64>().sqrt())
             .max(1e-300);
         let unflat = |v: &[f64]| -> FaceFields {
             let (nx, ny) = (w.x.len(), w.y.len());
