@@ -285,6 +285,34 @@ fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
     Some(x)
 }
 
+/// (Bi/tri)linear interpolation at x of a field with `nf` values per axis whose
+/// value i sits at origin + (i + off) h, clamped to the field's extent.
+fn interpolate(g: &Grid, values: &[f64], nf: [usize; 3], off: [f64; 3], x: [f64; 3]) -> f64 {
+    let dims = if g.is_2d() { 2 } else { 3 };
+    let mut base = [0usize; 3];
+    let mut w = [0.0; 3];
+    for b in 0..dims {
+        let s = ((x[b] - g.origin[b]) / g.h - off[b]).clamp(0.0, (nf[b] - 1) as f64);
+        let i0 = (s.floor() as usize).min(nf[b].saturating_sub(2));
+        base[b] = i0;
+        w[b] = s - i0 as f64;
+    }
+    let mut v = 0.0;
+    for m in 0..(1usize << dims) {
+        let mut idx = base;
+        let mut wt = 1.0;
+        for b in 0..dims {
+            let up = (m >> b) & 1 == 1;
+            if up {
+                idx[b] = (idx[b] + 1).min(nf[b] - 1);
+            }
+            wt *= if up { w[b] } else { 1.0 - w[b] };
+        }
+        v += wt * values[idx[0] + nf[0] * (idx[1] + nf[1] * idx[2])];
+    }
+    v
+}
+
 /// Centre of face idx of component a.
 pub fn face_centre(g: &Grid, a: usize, idx: [usize; 3]) -> [f64; 3] {
     let mut x = [0.0; 3];
@@ -495,7 +523,6 @@ impl crate::ns::Solver {
     pub fn velocity_at(&self, x: [f64; 3]) -> [f64; 3] {
         let g = self.grid;
         let dims = if g.is_2d() { 2 } else { 3 };
-        let n = [g.nx, g.ny, g.nz];
         let mut out = [0.0; 3];
         for (a, oa) in out.iter_mut().enumerate().take(dims) {
             let comp = match a {
@@ -503,32 +530,11 @@ impl crate::ns::Solver {
                 1 => &self.vel.y,
                 _ => &self.vel.z,
             };
-            let mut nf = n;
+            let mut nf = [g.nx, g.ny, g.nz];
             nf[a] += 1;
-            let mut base = [0usize; 3];
-            let mut w = [0.0; 3];
-            for b in 0..dims {
-                let off = if b == a { 0.0 } else { 0.5 };
-                let s = ((x[b] - g.origin[b]) / g.h - off).clamp(0.0, (nf[b] - 1) as f64);
-                let i0 = (s.floor() as usize).min(nf[b].saturating_sub(2));
-                base[b] = i0;
-                w[b] = s - i0 as f64;
-            }
-            let corners = if dims == 2 { 4 } else { 8 };
-            let mut v = 0.0;
-            for m in 0..corners {
-                let mut idx = base;
-                let mut wt = 1.0;
-                for b in 0..dims {
-                    let up = (m >> b) & 1 == 1;
-                    if up {
-                        idx[b] = (idx[b] + 1).min(nf[b] - 1);
-                    }
-                    wt *= if up { w[b] } else { 1.0 - w[b] };
-                }
-                v += wt * comp[idx[0] + nf[0] * (idx[1] + nf[1] * idx[2])];
-            }
-            *oa = v;
+            let mut off = [0.5; 3];
+            off[a] = 0.0;
+            *oa = interpolate(&g, comp, nf, off, x);
         }
         out
     }
@@ -877,30 +883,7 @@ impl crate::ns::Solver {
     /// Pressure at a point by (bi/tri)linear interpolation of the cell values.
     pub fn pressure_interpolated(&self, x: [f64; 3]) -> f64 {
         let g = self.grid;
-        let dims = if g.is_2d() { 2 } else { 3 };
-        let n = [g.nx, g.ny, g.nz];
-        let mut base = [0usize; 3];
-        let mut w = [0.0; 3];
-        for b in 0..dims {
-            let s = ((x[b] - g.origin[b]) / g.h - 0.5).clamp(0.0, (n[b] - 1) as f64);
-            let i0 = (s.floor() as usize).min(n[b].saturating_sub(2));
-            base[b] = i0;
-            w[b] = s - i0 as f64;
-        }
-        let mut v = 0.0;
-        for m in 0..(1usize << dims) {
-            let mut idx = base;
-            let mut wt = 1.0;
-            for b in 0..dims {
-                let up = (m >> b) & 1 == 1;
-                if up {
-                    idx[b] = (idx[b] + 1).min(n[b] - 1);
-                }
-                wt *= if up { w[b] } else { 1.0 - w[b] };
-            }
-            v += wt * self.p[g.c(idx[0], idx[1], idx[2])];
-        }
-        v
+        interpolate(&g, &self.p, [g.nx, g.ny, g.nz], [0.5; 3], x)
     }
 
     /// Force of a steady flow on whatever lies inside the box [lo, hi] (snapped to
