@@ -110,6 +110,7 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
     }
     dam_break_section(s, quick)?;
     static_drop_section(s, quick)?;
+    contact_angle_section(s, quick)?;
     bubble_section(s, figs, quick)?;
     bodies_section(s, quick)?;
     let _ =
@@ -128,8 +129,9 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
 }
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 4] = [
+pub const FLOW_CASES: [&str; 5] = [
     "static-drop",
+    "contact-angle",
     "rising-bubble",
     "dam-break",
     "embedded-bodies",
@@ -148,6 +150,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
     let mut s = String::new();
     match name {
         "static-drop" => static_drop_section(&mut s, quick)?,
+        "contact-angle" => contact_angle_section(&mut s, quick)?,
         "rising-bubble" => bubble_section(&mut s, &figs, quick)?,
         "dam-break" => dam_break_section(&mut s, quick)?,
         "embedded-bodies" => bodies_section(&mut s, quick)?,
@@ -237,6 +240,34 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
             r.exact,
             100.0 * r.rel_error(),
             r.gradient_ratio
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n### `sphere-in-tube`: sphere on the axis of a tube, Stokes flow, 3-D (Haberman & Sayre 1958)\n\n\
+         Sphere moving at U along the axis of a tube of radius R = 0.45, closed 3.3 R away on both sides \
+         (the fluid there at rest), one quarter with two symmetry planes, stepped to steady state. K = drag / \
+         (6 pi mu a U), lambda = a / R, from the surface integral of pressure and traction and from the momentum \
+         balance of a box around the sphere (its sides 1.5 cells or more from both walls). Target: within 3 %.\n\n\
+         | lambda | cells per radius | K (box) | error | K (surface) | error | Haberman & Sayre | drag change still to come |\n|---|---|---|---|---|---|---|---|"
+    );
+    let runs: &[(f64, usize)] = if quick {
+        &[(0.3, 8)]
+    } else {
+        &[(0.3, 8), (0.3, 16), (0.3, 32), (0.5, 16), (0.5, 32)]
+    };
+    for &(l, n) in runs {
+        let r = bodies::sphere_in_tube(l, n)?;
+        let _ = writeln!(
+            s,
+            "| {l} | {:.1} | {:.4} | {:+.2} % | {:.4} | {:+.2} % | {:.4} | {:.0e} |",
+            r.cells_per_radius,
+            r.k_box,
+            100.0 * (r.k_box / r.k_exact - 1.0),
+            r.k,
+            100.0 * r.rel_error(),
+            r.k_exact,
+            r.remaining
         );
     }
     let _ = writeln!(
@@ -357,8 +388,52 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
          `cargo run --release -p flow --example cylinder 32`); the surface integral converges at about \
          first order, its viscous part being the weak one (the traction fit over three cells from the wall \
          cannot follow the boundary layer at these resolutions). Delta p, from the surface pressure at the \
-         two stagnation points, does NOT meet its target. Haberman & Sayre (sphere in a tube) is not run \
-         yet.\n"
+         two stagnation points, does NOT meet its target.\n"
+    );
+    Ok(())
+}
+
+/// Drop on a wall with a contact angle: the equilibrium circular cap.
+fn contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
+    let _ = writeln!(
+        s,
+        "### `contact-angle`: 2-D drop relaxing on a wall with a contact angle\n\n\
+         Half disc R0 = 0.3 on a no-slip wall (a 90 degree start), sigma = 1, rho = 1, mu = 0.05 in both fluids, \
+         half domain with a symmetry plane, contact angle imposed through the wall ghost fractions (heights \
+         continued at the angle, Afkhami & Bussmann 2008). Reference: the circular cap of the same area meeting \
+         the wall at theta; compared are the liquid height on the axis column and the wetted half-width on the \
+         wall row, each against the cap's exact mean over the same column or row.\n\n\
+         | theta [deg] | cells per R0 | t | steps | height error | wetted width error | max abs(u) | volume drift |\n|---|---|---|---|---|---|---|---|"
+    );
+    let runs: &[(f64, usize, f64)] = if quick {
+        &[(60.0, 32, 1.0)]
+    } else {
+        &[
+            (30.0, 32, 3.0),
+            (60.0, 32, 3.0),
+            (120.0, 32, 3.0),
+            (150.0, 32, 3.0),
+            (60.0, 64, 3.0),
+            (120.0, 64, 3.0),
+        ]
+    };
+    for &(theta, n, t) in runs {
+        let r = flow::cases::interfacial::sessile_drop(theta, n, t)?;
+        let _ = writeln!(
+            s,
+            "| {theta} | {:.1} | {t} | {} | {:+.2} % | {:+.2} % | {:.1e} | {:.1e} |",
+            r.cells_per_radius,
+            r.steps,
+            100.0 * r.height_error,
+            100.0 * r.width_error,
+            r.u_max,
+            r.volume_drift
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nEmbedded bodies (the tube, the capsule) keep the 90 degree condition: the liquid fraction next \
+         to them is the whole cell's.\n"
     );
     Ok(())
 }

@@ -25,6 +25,7 @@
 //! level gradient as normal). The pressure force on a body is sum p_b S with p_b the
 //! cell pressure extrapolated linearly to the centroid (exact for hydrostatics).
 
+use crate::bc::Bc;
 use crate::grid::{FaceFields, Grid};
 use crate::shapes::{fractions, Shape, SolidFractions};
 
@@ -589,8 +590,9 @@ impl crate::ns::Solver {
             .collect()
     }
 
-    /// Pressure at a piece's centroid: the least-squares plane, or (too few active
-    /// neighbours) the cell's pressure extrapolated with its one-sided gradient.
+    /// Pressure at a piece's centroid: the normal probe, the least-squares plane, or
+    /// (too few active neighbours) the cell's pressure extrapolated with its
+    /// one-sided gradient.
     fn piece_pressure(&self, p: &Piece, active: &[bool]) -> f64 {
         self.surface_pressure(p, active).unwrap_or_else(|| {
             let g = self.grid;
@@ -614,7 +616,7 @@ impl crate::ns::Solver {
     /// Cells that take part in the pressure equation (a face with a Poisson
     /// coefficient): their pressure is determined; the others (inside, or cut cells
     /// reached only through prescribed faces) are not.
-    fn active_cells(&self) -> Vec<bool> {
+    pub(crate) fn active_cells(&self) -> Vec<bool> {
         let g = self.grid;
         let po = self.poisson_open();
         let n = [g.nx, g.ny, g.nz];
@@ -648,15 +650,80 @@ impl crate::ns::Solver {
         act
     }
 
-    /// Pressure at a piece's centroid from a least-squares plane p0 + G . (x - x_b)
-    /// through the active cells within two cells of the piece (exact for a linear
-    /// pressure such as hydrostatics); None if fewer than d + 2 cells qualify.
+    /// Pressure at a piece's centroid from samples along its normal
+    /// ([`Self::probe_pressure`]), or where those do not fit in the fluid from a
+    /// least-squares plane p0 + G . (x - x_b) through the active cells within two
+    /// cells of the piece (both exact for a linear pressure such as hydrostatics);
+    /// None if fewer than d + 2 cells qualify. (The plane alone averages the pressure
+    /// along the surface: at 3.9 / 7.8 cells per diameter the cylinder's Delta p was
+    /// -31 % / -9 % with it, -12 % / -4 % with the probe.)
     fn surface_pressure(&self, p: &Piece, active: &[bool]) -> Option<f64> {
+        let m = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if m > 0.0 {
+            let n = [-p.area[0] / m, -p.area[1] / m, -p.area[2] / m];
+            if let Some(v) = self.probe_pressure(p.centroid, n, active) {
+                return Some(v);
+            }
+        }
         self.pressure_fit(p.cell, p.centroid, active)
     }
 
-    /// Pressure at a point (e.g. on a body's surface) from the least-squares plane
-    /// through the active cells within two cells of the point's cell.
+    /// Wall pressure at surface point `xs` from samples along the fluid-side normal
+    /// `n`: the cell pressures interpolated (bi/trilinearly, every cell of the
+    /// stencil active) at distances h, 2h, 3h, extrapolated to the wall by the
+    /// quadratic through them, p_w = 3 p(h) - 3 p(2h) + p(3h) (or the line through the
+    /// first two where the third is not available). The samples stay off the cut
+    /// cells' stencils where possible, so the wall value does not average the
+    /// pressure along the surface, as a fit over the neighbourhood does at a
+    /// stagnation point. None where no two samples qualify.
+    pub(crate) fn probe_pressure(&self, xs: [f64; 3], n: [f64; 3], active: &[bool]) -> Option<f64> {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let cells = [g.nx, g.ny, g.nz];
+        let sample = |d: f64| -> Option<f64> {
+            let mut base = [0usize; 3];
+            let mut w = [0.0; 3];
+            for b in 0..dims {
+                let s = (xs[b] + d * n[b] - g.origin[b]) / g.h - 0.5;
+                if s < 0.0 || s > (cells[b] - 1) as f64 {
+                    return None;
+                }
+                let i0 = (s.floor() as usize).min(cells[b] - 2);
+                base[b] = i0;
+                w[b] = s - i0 as f64;
+            }
+            let mut v = 0.0;
+            for m in 0..(1usize << dims) {
+                let mut idx = base;
+                let mut wt = 1.0;
+                for b in 0..dims {
+                    let up = (m >> b) & 1 == 1;
+                    if up {
+                        idx[b] += 1;
+                    }
+                    wt *= if up { w[b] } else { 1.0 - w[b] };
+                }
+                let c = g.c(idx[0], idx[1], idx[2]);
+                if !active[c] {
+                    return None;
+                }
+                v += wt * self.p[c];
+            }
+            Some(v)
+        };
+        let h = g.h;
+        match (sample(h), sample(2.0 * h), sample(3.0 * h)) {
+            (Some(p1), Some(p2), Some(p3)) => Some(3.0 * p1 - 3.0 * p2 + p3),
+            (Some(p1), Some(p2), None) => Some(2.0 * p1 - p2),
+            _ => None,
+        }
+    }
+
+    /// Pressure at a point. On a body's surface (within h / 100 of it): the wall
+    /// value probed along the surface normal ([`Self::probe_pressure`]); elsewhere,
+    /// or where the probe does not fit, the
+    /// least-squares plane through the active cells within two cells of the point's
+    /// cell.
     pub fn pressure_at(&self, x: [f64; 3]) -> Option<f64> {
         let g = self.grid;
         let n = [g.nx, g.ny, g.nz];
@@ -664,7 +731,29 @@ impl crate::ns::Solver {
         for a in 0..3 {
             q[a] = (((x[a] - g.origin[a]) / g.h).floor().max(0.0) as usize).min(n[a] - 1);
         }
-        self.pressure_fit(g.c(q[0], q[1], q[2]), x, &self.active_cells())
+        let active = self.active_cells();
+        if let Some(e) = &self.embedded {
+            {
+                let l0 = e.level(x);
+                let eps = 1e-3 * g.h;
+                let mut nrm = [0.0; 3];
+                for a in 0..if g.is_2d() { 2 } else { 3 } {
+                    let (mut xp, mut xm) = (x, x);
+                    xp[a] += eps;
+                    xm[a] -= eps;
+                    nrm[a] = (e.level(xp) - e.level(xm)) / (2.0 * eps);
+                }
+                let m = nrm.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if m > 0.0 && l0.abs() <= 1e-2 * g.h {
+                    let nrm = [nrm[0] / m, nrm[1] / m, nrm[2] / m];
+                    let xs = [x[0] - l0 * nrm[0], x[1] - l0 * nrm[1], x[2] - l0 * nrm[2]];
+                    if let Some(v) = self.probe_pressure(xs, nrm, &active) {
+                        return Some(v);
+                    }
+                }
+            }
+        }
+        self.pressure_fit(g.c(q[0], q[1], q[2]), x, &active)
     }
 
     /// Least-squares plane through the pressures of the active cells around cell
@@ -895,7 +984,8 @@ impl crate::ns::Solver {
     /// sampled at the centres of the cell faces that make up the surface (velocity
     /// and pressure interpolated, derivatives by central differences over one cell).
     /// Away from the bodies the fields are smooth, so this is second order where the
-    /// wall traction is not. Single phase; valid for steady flow (no d/dt term).
+    /// wall traction is not. Single phase; valid for steady flow (no d/dt term);
+    /// without the momentum flux in Stokes flow ([`crate::ns::Advection::None`]).
     pub fn control_volume_force(&self, lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
         let g = self.grid;
         let dims = if g.is_2d() { 2 } else { 3 };
@@ -905,10 +995,27 @@ impl crate::ns::Solver {
         let ilo: Vec<isize> = (0..dims).map(|a| snap(lo[a], a)).collect();
         let ihi: Vec<isize> = (0..dims).map(|a| snap(hi[a], a)).collect();
         let area = if dims == 2 { h } else { h * h };
+        let n = [g.nx, g.ny, g.nz];
+        // Stokes flow carries no momentum flux.
+        let convective = if self.advection == crate::ns::Advection::None {
+            0.0
+        } else {
+            rho
+        };
         let mut f = [0.0; 3];
         for a in 0..dims {
             let tang: Vec<usize> = (0..dims).filter(|&b| b != a).collect();
             for (side, sign) in [(ilo[a], -1.0), (ihi[a], 1.0)] {
+                // A side on a symmetry plane of the domain carries no tangential
+                // stress and no flux; its normal stress is balanced by the mirror
+                // image, so the force is that on the part inside the domain along
+                // the plane's tangents.
+                let on_plane = |bc: Bc| bc == Bc::Symmetry;
+                if (side == 0 && on_plane(self.bc[2 * a]))
+                    || (side == n[a] as isize && on_plane(self.bc[2 * a + 1]))
+                {
+                    continue;
+                }
                 // all face centres of this side
                 let r1 = ilo[tang[0]]..ihi[tang[0]];
                 let r2: Vec<isize> = if dims == 3 {
@@ -941,7 +1048,7 @@ impl crate::ns::Solver {
                         for b in 0..dims {
                             let sigma =
                                 -if a == b { p } else { 0.0 } + mu * (grad[b][a] + grad[a][b]);
-                            f[b] += sign * (sigma - rho * u[b] * u[a]) * area;
+                            f[b] += sign * (sigma - convective * u[b] * u[a]) * area;
                         }
                     }
                 }

@@ -71,6 +71,16 @@ pub enum FlowError {
         /// Time.
         t: f64,
     },
+    /// A setting outside its allowed range.
+    #[error("invalid {what} = {value}: {allowed}")]
+    Invalid {
+        /// The setting.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
 }
 
 /// The single-phase solver.
@@ -184,6 +194,36 @@ impl Solver {
         // smooth problems, so it is not the single-phase default).
         self.control.symmetric_multigrid = true;
         self.update_properties();
+    }
+
+    /// Contact angle on one wall side [x-, x+, y-, y+, z-, z+] of a two-phase run, in
+    /// degrees, measured through the liquid (90: the default, neutral wetting).
+    /// Errors for an angle outside (0, 180), a side that is not a wall, or a
+    /// single-phase run.
+    pub fn set_contact_angle(&mut self, side: usize, degrees: f64) -> Result<(), FlowError> {
+        if !(degrees > 0.0 && degrees < 180.0) {
+            return Err(FlowError::Invalid {
+                what: "contact angle [degrees]",
+                value: degrees,
+                allowed: "between 0 and 180, exclusive",
+            });
+        }
+        if side >= 6 || !matches!(self.bc[side], Bc::Wall { .. }) {
+            return Err(FlowError::Invalid {
+                what: "contact-angle side",
+                value: side as f64,
+                allowed: "a wall side, 0..=5 as [x-, x+, y-, y+, z-, z+]",
+            });
+        }
+        let Some(tp) = &mut self.two_phase else {
+            return Err(FlowError::Invalid {
+                what: "contact angle without two phases [degrees]",
+                value: degrees,
+                allowed: "call set_two_phase first",
+            });
+        };
+        tp.vof.contact_angle[side] = degrees.to_radians();
+        Ok(())
     }
 
     /// Embeds solid bodies: their union closes faces (open fractions), faces whose
@@ -561,11 +601,42 @@ impl Solver {
             .zip(&mask)
             .map(|((b, a), m)| m * (b - a))
             .collect();
-        let inv_d: Vec<f64> = flat(&self.face_mu)
+        let mut inv_d: Vec<f64> = flat(&self.face_mu)
             .iter()
             .zip(flat(&self.face_rho))
             .map(|(mu, rho)| 1.0 / (1.0 + dt * mu / rho * 2.0 * dims / h2))
             .collect();
+        if let Some(e) = &self.embedded {
+            // The Shortley-Weller diagonal 2 / (d+ + d-) (1/d+ + 1/d-) per direction
+            // grows as 1 / (theta h^2) next to a wall: a Jacobi preconditioner with the
+            // regular diagonal needs many more iterations there.
+            let h = self.grid.h;
+            let mut offset = 0;
+            for a in 0..self.dims() {
+                let (mu, rho) = (Self::comp(&self.face_mu, a), Self::comp(&self.face_rho, a));
+                for (f, &slot) in e.crossing_index[a].iter().enumerate() {
+                    if slot == u32::MAX {
+                        continue;
+                    }
+                    let cross = &e.crossings[slot as usize];
+                    let mut diag = 0.0;
+                    for b in 0..self.dims() {
+                        let d = |si: usize| {
+                            let theta = cross[2 * b + si].0;
+                            if theta.is_finite() {
+                                theta * h
+                            } else {
+                                h
+                            }
+                        };
+                        let (dp, dm) = (d(0), d(1));
+                        diag += 2.0 / (dp + dm) * (1.0 / dp + 1.0 / dm);
+                    }
+                    inv_d[offset + f] = 1.0 / (1.0 + dt * mu[f] / rho[f] * diag);
+                }
+                offset += mu.len();
+            }
+        }
         // Relative to the right-hand side, or to the initial residual where the
         // right-hand side vanishes (a flow started by a moving wall alone).
         let r0 = r.iter().map(|a| a * a).sum::<f64>().sqrt();

@@ -38,7 +38,9 @@
 //! mean of the curvatures of the two cells where both have one, else the one that has.
 //!
 //! Boundary ghosts mirror the fraction (a 90 degree contact angle on walls and
-//! symmetry planes) or wrap on periodic sides.
+//! symmetry planes), wrap on periodic sides, or, on a wall with another contact
+//! angle, continue the wall row's interface at that angle (see
+//! `Fractions::contact_ghost`).
 
 use crate::bc::Bc;
 use crate::grid::Grid;
@@ -73,16 +75,85 @@ pub struct Curvature {
     pub stats: CurvatureStats,
 }
 
-/// Fraction access with boundary ghosts (mirror, wrap, inflow fraction).
+/// Fraction access with boundary ghosts (mirror, wrap, inflow fraction, contact
+/// angle).
 pub(crate) struct Fractions<'a> {
     g: Grid,
     bc: &'a [Bc; 6],
     c: &'a [f64],
+    /// cot(theta) of the contact angle per side (0: 90 degrees, the mirror).
+    cot: [f64; 6],
 }
 
 impl<'a> Fractions<'a> {
-    pub(crate) fn new(g: Grid, bc: &'a [Bc; 6], c: &'a [f64]) -> Self {
-        Self { g, bc, c }
+    /// With contact angles `theta` [rad] on the wall sides (ignored elsewhere).
+    pub(crate) fn with_contact(g: Grid, bc: &'a [Bc; 6], theta: &[f64; 6], c: &'a [f64]) -> Self {
+        let mut cot = [0.0; 6];
+        for (side, t) in theta.iter().enumerate() {
+            if matches!(bc[side], Bc::Wall { .. })
+                && (t - std::f64::consts::FRAC_PI_2).abs() > 1e-12
+            {
+                cot[side] = 1.0 / t.tan();
+            }
+        }
+        Self { g, bc, c, cot }
+    }
+
+    /// Ghost fraction k cells beyond a wall with contact angle theta (Afkhami &
+    /// Bussmann, Int. J. Numer. Meth. Fluids 57, 2008, in fraction form): the
+    /// interface of the wall row continued straight at the angle theta, measured
+    /// through the liquid, i.e. the wall row's fractions shifted along the wall by
+    /// k h cot(theta) away from the liquid (along -grad_t c). Heights taken across
+    /// the ghosts then satisfy h_ghost = h_wall + k h cot(theta), the height-function
+    /// contact condition; a pure wall row (no tangential gradient) is mirrored.
+    fn contact_ghost(&self, idx: [isize; 3], a: usize, k: isize, row: isize, cot: f64) -> f64 {
+        let mut base = idx;
+        base[a] = row;
+        let n = [self.g.nx, self.g.ny, self.g.nz];
+        let tang: Vec<usize> = (0..3).filter(|&t| t != a && n[t] > 1).collect();
+        let mut grad = [0.0; 3];
+        for &t in &tang {
+            let (mut hi, mut lo) = (base, base);
+            hi[t] += 1;
+            lo[t] -= 1;
+            grad[t] = 0.5 * (self.at(hi) - self.at(lo));
+        }
+        let norm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+        if norm < 1e-12 {
+            let mut m = idx;
+            m[a] = if idx[a] < 0 {
+                -1 - idx[a]
+            } else {
+                2 * n[a] as isize - 1 - idx[a]
+            };
+            return self.at(m);
+        }
+        // sample the wall row at idx - shift, shift = k cot (-grad / |grad|)
+        let mut pos = [0.0; 3];
+        let mut i0 = base;
+        let mut w = [0.0; 3];
+        for &t in &tang {
+            pos[t] = base[t] as f64 + k as f64 * cot * grad[t] / norm;
+            i0[t] = pos[t].floor() as isize;
+            w[t] = pos[t] - i0[t] as f64;
+        }
+        let mut v = 0.0;
+        for m in 0..(1usize << tang.len()) {
+            let mut q = i0;
+            let mut wt = 1.0;
+            for (bit, &t) in tang.iter().enumerate() {
+                if (m >> bit) & 1 == 1 {
+                    q[t] += 1;
+                    wt *= w[t];
+                } else {
+                    wt *= 1.0 - w[t];
+                }
+            }
+            if wt != 0.0 {
+                v += wt * self.at(q);
+            }
+        }
+        v
     }
 
     /// c at a possibly out-of-range cell.
@@ -105,6 +176,14 @@ impl<'a> Fractions<'a> {
                 Bc::Periodic => x.rem_euclid(n[a]) as usize,
                 Bc::Inflow { fraction, .. } => return fraction,
                 Bc::ParabolicInflow { .. } => return 1.0,
+                _ if self.cot[side] != 0.0 => {
+                    let (k, row) = if x < 0 {
+                        (-x, 0)
+                    } else {
+                        (x - n[a] + 1, n[a] - 1)
+                    };
+                    return self.contact_ghost(idx, a, k, row, self.cot[side]);
+                }
                 // mirror about the boundary, clamped for very small grids
                 _ => {
                     let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
@@ -222,9 +301,15 @@ fn needs_curvature(f: &Fractions, i: [isize; 3], dim: usize) -> bool {
     })
 }
 
-/// Height-function curvature of every cell that needs one.
+/// Height-function curvature of every cell that needs one (90 degree contact angle
+/// on walls).
 pub fn curvature(g: &Grid, bc: &[Bc; 6], c: &[f64]) -> Curvature {
-    let f = Fractions::new(*g, bc, c);
+    curvature_with_contact(g, bc, &[std::f64::consts::FRAC_PI_2; 6], c)
+}
+
+/// Height-function curvature with contact angles `theta` [rad] on the wall sides.
+pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64]) -> Curvature {
+    let f = Fractions::with_contact(*g, bc, theta, c);
     let dim = dims(g);
     let n = g.cells();
     let mut kappa = vec![0.0; n];

@@ -419,7 +419,9 @@ impl Solver {
                 x * tp.liquid.mu + (1.0 - x) * tp.gas.mu
             })
             .collect();
-        let kappa = (tp.sigma > 0.0).then(|| tension::curvature(&self.grid, &self.bc, &c));
+        let kappa = (tp.sigma > 0.0).then(|| {
+            tension::curvature_with_contact(&self.grid, &self.bc, &tp.vof.contact_angle, &c)
+        });
         if let Some(k) = &kappa {
             self.curvature_stats = k.stats;
         }

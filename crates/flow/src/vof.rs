@@ -26,6 +26,10 @@ pub struct Vof {
     pub bc: [Bc; 6],
     /// Volume fraction per cell.
     pub c: Vec<f64>,
+    /// Contact angle [rad] per side, measured through the liquid; used on wall
+    /// sides (pi/2, the default, mirrors the fraction). Set through
+    /// [`crate::ns::Solver::set_contact_angle`].
+    pub contact_angle: [f64; 6],
     steps: usize,
 }
 
@@ -36,6 +40,7 @@ impl Vof {
             grid,
             bc,
             c,
+            contact_angle: [std::f64::consts::FRAC_PI_2; 6],
             steps: 0,
         }
     }
@@ -161,7 +166,7 @@ impl Vof {
     /// Fraction at a possibly out-of-range cell (boundary ghosts: wrap, inflow
     /// fraction, mirror; one layer deep the mirror is the boundary cell itself).
     fn at(&self, c: &[f64], idx: [isize; 3]) -> f64 {
-        crate::tension::Fractions::new(self.grid, &self.bc, c).at(idx)
+        crate::tension::Fractions::with_contact(self.grid, &self.bc, &self.contact_angle, c).at(idx)
     }
 
     /// Youngs normal (pointing out of the liquid, -grad c), l1-normalised: central

@@ -118,6 +118,135 @@ pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
     })
 }
 
+/// Result of the sphere-in-a-tube case.
+#[derive(Debug, Clone, Copy)]
+pub struct SphereInTube {
+    /// Diameter ratio lambda = 2a / (tube diameter).
+    pub lambda: f64,
+    /// Cells per sphere radius.
+    pub cells_per_radius: f64,
+    /// Computed drag over 6 pi mu a U (surface integral of pressure and traction).
+    pub k: f64,
+    /// The same from the momentum balance of a box around the sphere
+    /// ([`Solver::control_volume_force`]; NaN where the box does not fit in the tube).
+    pub k_box: f64,
+    /// Haberman & Sayre (1958): (1 - 0.75857 l^5) / (1 - 2.1050 l + 2.0865 l^3
+    /// - 1.7068 l^5 + 0.72603 l^6).
+    pub k_exact: f64,
+    /// Estimated relative change of the drag still to come (steadiness).
+    pub remaining: f64,
+}
+
+impl SphereInTube {
+    /// Relative error of the wall-correction factor.
+    pub fn rel_error(&self) -> f64 {
+        self.k / self.k_exact - 1.0
+    }
+}
+
+/// Haberman & Sayre's wall-correction factor K(lambda) for a sphere moving along the
+/// axis of a tube of fluid at rest far away, lambda = sphere over tube diameter.
+pub fn haberman_sayre(l: f64) -> f64 {
+    (1.0 - 0.75857 * l.powi(5))
+        / (1.0 - 2.1050 * l + 2.0865 * l.powi(3) - 1.7068 * l.powi(5) + 0.72603 * l.powi(6))
+}
+
+/// A sphere of radius a = lambda R moving at U = 1 along the axis of a tube of radius
+/// R = 0.45 (mu = 1, Stokes flow), in the lab frame: the quarter x, y >= 0 with two
+/// symmetry planes, `n` cells across [0, 0.5], the tube closed by walls at z = +-1.5
+/// (3.3 R from the sphere: the disturbance decays as exp(-4.47 z / R) in a tube, so
+/// the fluid there is at rest and carries no net flux, as far away in an infinite
+/// tube). Stepped to steady state by backward Euler; the drag from the surface
+/// integral of pressure and viscous traction, and from the momentum balance of a box
+/// around the sphere (second order: the fields are smooth away from the walls).
+pub fn sphere_in_tube(lambda: f64, n: usize) -> Result<SphereInTube, FlowError> {
+    let r_tube = 0.45;
+    let a = lambda * r_tube;
+    let h = 0.5 / n as f64;
+    let nz = 6 * n;
+    let mut grid = Grid::new_3d(n, n, nz, h);
+    grid.origin = [0.0, 0.0, -1.5];
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [Bc::Symmetry, wall, Bc::Symmetry, wall, wall, wall];
+    let mut s = Solver::new(grid, bc, Fluid { rho: 1.0, mu: 1.0 });
+    s.control.implicit_viscosity = true;
+    s.advection = crate::ns::Advection::None;
+    let centre = [0.0; 3];
+    s.set_embedded(
+        vec![
+            Body {
+                shape: Shape::Sphere { centre, radius: a },
+                velocity: [0.0, 0.0, 1.0],
+            },
+            Body {
+                shape: Shape::Tube {
+                    centre,
+                    axis: 2,
+                    radius: r_tube,
+                },
+                velocity: [0.0; 3],
+            },
+        ],
+        5,
+    );
+    // The box [0, b]^2 x [-z, z] around the quarter sphere, its sides at least 1.5
+    // cells from the sphere and from the tube wall where the tube leaves room.
+    let bx = ((a + 1.5 * h) / h).ceil() * h;
+    let box_fits = bx * std::f64::consts::SQRT_2 <= r_tube - 1.5 * h;
+    // drag from the surface integral and from the box, each of the quarter times 4
+    let drags = |s: &Solver| -> [f64; 2] {
+        let surface = -4.0 * s.body_forces(centre)[0].total()[2];
+        let boxed = if box_fits {
+            -4.0 * s.control_volume_force([0.0, 0.0, -bx], [bx, bx, bx])[2]
+        } else {
+            surface
+        };
+        [surface, boxed]
+    };
+    // Backward Euler with a step of the gap's diffusion time. The projection scheme
+    // then converges to the steady Stokes flow as a fixed-point iteration, geometric
+    // at a few per cent per step whatever the step: the run stops when the change
+    // still to come of both drags, estimated from the ratio r of their successive
+    // changes as |change| r / (1 - r), is below 1e-6.
+    let dt = 2.0 * (r_tube - a).powi(2) / (PI * PI);
+    let (mut f, mut change) = ([0.0; 2], [f64::NAN; 2]);
+    let mut remaining = f64::INFINITY;
+    for step in 0..5000 {
+        s.step(dt)?;
+        let f1 = drags(&s);
+        let c1 = [f1[0] - f[0], f1[1] - f[1]];
+        f = f1;
+        if step > 10 {
+            let left = |m: usize| {
+                let r = c1[m] / change[m];
+                if r > 0.0 && r < 1.0 {
+                    (c1[m] * r / (1.0 - r) / f[m]).abs()
+                } else {
+                    f64::INFINITY
+                }
+            };
+            remaining = left(0).max(left(1));
+            if remaining < 1e-6 {
+                break;
+            }
+        }
+        change = c1;
+    }
+    let k_box = if box_fits {
+        f[1] / (6.0 * PI * a)
+    } else {
+        f64::NAN
+    };
+    Ok(SphereInTube {
+        lambda,
+        cells_per_radius: a / h,
+        k: f[0] / (6.0 * PI * a),
+        k_box,
+        k_exact: haberman_sayre(lambda),
+        remaining,
+    })
+}
+
 /// Result of the still-tank buoyancy case.
 #[derive(Debug, Clone, Copy)]
 pub struct Buoyancy {
@@ -401,6 +530,16 @@ mod tests {
     }
 
     #[test]
+    fn sphere_in_tube_against_haberman_and_sayre() {
+        // lambda = 0.3, 2.2 cells per radius: box -1.3 % (-0.05 % at 4.3 cells);
+        // the surface integral, first order here, is -10 %
+        let r = sphere_in_tube(0.3, 8).unwrap();
+        assert!((r.k_box / r.k_exact - 1.0).abs() < 0.03, "{r:?}");
+        assert!(r.remaining < 1e-4, "{r:?}");
+        assert!((haberman_sayre(1e-6) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
     fn still_tank_buoyancy_and_rest() {
         // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
         // at rest to round-off
@@ -414,15 +553,17 @@ mod tests {
 
     #[test]
     fn added_mass_of_a_sphere() {
-        // 8 cells per radius in boxes of 8 and 16 radii (+4.5 %, +1.9 %); the walls'
-        // C (R/L)^3 removed, the unbounded estimate is within 3 % of 0.5 (+1.5 %)
+        // boxes of 8 and 16 radii at 8 cells per radius give the walls' C (R/L)^3
+        // (C = 7.8); removed from the box of 8 radii at 16 cells per radius, the
+        // unbounded estimate is within 3 % of 0.5 (+2.2 %; +3.4 % at 8 cells)
         let a = added_mass(64, 8.0).unwrap();
         let b = added_mass(128, 16.0).unwrap();
+        let fine = added_mass(128, 8.0).unwrap();
         let c = (a.coefficient - b.coefficient) / (1.0 / 512.0 - 1.0 / 4096.0);
-        let unbounded = b.coefficient - c / 4096.0;
+        let unbounded = fine.coefficient - c / 512.0;
         assert!(
             (unbounded / 0.5 - 1.0).abs() < 0.03,
-            "{a:?} {b:?} -> {unbounded}"
+            "{a:?} {b:?} {fine:?} -> {unbounded}"
         );
         assert!(c > 0.0, "walls must raise the added mass: C = {c}");
     }

@@ -153,6 +153,98 @@ pub fn static_drop_with(
     })
 }
 
+/// Result of a sessile-drop run.
+#[derive(Debug, Clone, Copy)]
+pub struct SessileDrop {
+    /// Contact angle set on the wall [degrees].
+    pub theta: f64,
+    /// Cells per radius of the initial half disc.
+    pub cells_per_radius: f64,
+    /// Drop height h sum_j c on the column next to the symmetry axis, over the same
+    /// column mean of the circular cap of equal area and angle theta, minus 1.
+    pub height_error: f64,
+    /// Wetted half-width h sum_i c on the wall row, over the same row mean of the
+    /// cap, minus 1.
+    pub width_error: f64,
+    /// Largest |u| at the end.
+    pub u_max: f64,
+    /// Relative change of the liquid volume.
+    pub volume_drift: f64,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// A 2-D drop spreading or retracting on a wall with contact angle `theta` [degrees]
+/// until it is the circular cap of its area meeting the wall at theta: the half disc
+/// of radius R0 = 0.3 centred on the wall (a 90 degree start), one half of it with a
+/// symmetry plane through the axis, in the closed unit box, `n` cells per unit,
+/// sigma = 1, rho = 1 and mu = 0.05 in both fluids, no slip on the wall, run to
+/// `t_end` (the capillary-viscous relaxation time mu R0 / sigma is 0.015, the
+/// viscous R0^2 rho / mu 1.8). The cap of area A = pi R0^2 / 2: radius
+/// R = sqrt(A / (theta - sin theta cos theta)), centre at y = -R cos theta. The
+/// measured drop height and wetted width are compared with the exact cell averages of
+/// the cap over the same column / row, so the comparison has no staircase bias.
+pub fn sessile_drop(theta: f64, n: usize, t_end: f64) -> Result<SessileDrop, FlowError> {
+    if !(theta > 0.0 && theta < 180.0) {
+        return Err(FlowError::Invalid {
+            what: "contact angle [degrees]",
+            value: theta,
+            allowed: "between 0 and 180, exclusive",
+        });
+    }
+    let h = 1.0 / n as f64;
+    let grid = Grid::new_2d(n, n, h);
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
+    let fluid = Fluid { rho: 1.0, mu: 0.05 };
+    let r0 = 0.3;
+    let mut s = Solver::new(grid, bc, fluid);
+    s.set_two_phase(Vof::fill_ball(&grid, [0.0; 3], r0), fluid, fluid);
+    s.set_surface_tension(1.0);
+    s.set_contact_angle(2, theta)?;
+    s.control.poisson_tol = 1e-11;
+    let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    let mut steps = 0;
+    while s.t < t_end * (1.0 - 1e-12) {
+        let dt = s.stable_dt().min(t_end - s.t);
+        s.step(dt)?;
+        steps += 1;
+    }
+    let tp = s.two_phase.as_ref().expect("two-phase");
+    let c = &tp.vof.c;
+    let th = theta.to_radians();
+    let area = 0.5 * std::f64::consts::PI * r0 * r0;
+    let r = (area / (th - th.sin() * th.cos())).sqrt();
+    let yc = -r * th.cos();
+    // exact cell means by the midpoint rule on 2000 sub-intervals
+    let mean = |f: &dyn Fn(f64) -> f64| -> f64 {
+        let m = 2000;
+        (0..m)
+            .map(|k| f((k as f64 + 0.5) * h / m as f64))
+            .sum::<f64>()
+            / m as f64
+    };
+    let height_exact = mean(&|x| (yc + (r * r - x * x).max(0.0).sqrt()).max(0.0));
+    let width_exact = mean(&|y| (r * r - (y - yc).powi(2)).max(0.0).sqrt());
+    let height = h * (0..n).map(|j| c[grid.c(0, j, 0)]).sum::<f64>();
+    let width = h * (0..n).map(|i| c[grid.c(i, 0, 0)]).sum::<f64>();
+    let u_max = s
+        .vel
+        .x
+        .iter()
+        .chain(&s.vel.y)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    Ok(SessileDrop {
+        theta,
+        cells_per_radius: r0 / h,
+        height_error: height / height_exact - 1.0,
+        width_error: width / width_exact - 1.0,
+        u_max,
+        volume_drift: (tp.vof.volume() - vol0) / vol0,
+        steps,
+    })
+}
+
 /// Interface length of a 2-D fraction field: the length of the c = 1/2 contour of the
 /// fraction averaged to the cell corners (marching squares, linear along the cell
 /// edges). For a circle the error is second order (0.25 %, 0.05 %, 0.008 % at 10, 20,
@@ -324,6 +416,21 @@ pub fn rising_bubble_with(n: usize, t_end: f64, implicit: bool) -> Result<Rising
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sessile_drop_takes_the_contact_angle() {
+        // 9.6 cells per radius at t = 1: height -0.30 % / -0.26 %, wetted width
+        // +0.27 % / +0.56 % at 60 / 120 degrees (the cap's height differs from the
+        // starting half disc's by -20 % / +18 %)
+        for theta in [60.0, 120.0] {
+            let r = sessile_drop(theta, 32, 1.0).unwrap();
+            assert!(r.height_error.abs() < 0.01, "{r:?}");
+            assert!(r.width_error.abs() < 0.01, "{r:?}");
+            assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+        }
+        assert!(sessile_drop(0.0, 32, 1.0).is_err());
+        assert!(sessile_drop(180.0, 32, 1.0).is_err());
+    }
 
     #[test]
     fn circle_perimeter_converges_at_second_order() {
