@@ -363,7 +363,9 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
         s,
         "| reference | | | 5.5795 | | 5.5795 | | | 0.010619 | 0.11752 | | 0.0847 |"
     );
-    let sizes: &[usize] = if quick { &[16] } else { &[16, 32] };
+    let sizes: &[usize] = if quick { &[16] } else { &[16, 32, 64] };
+    let mut last = None;
+    let mut errors = Vec::new();
     for &ny in sizes {
         let r = bodies::confined_cylinder(ny, 30.0)?;
         let _ = writeln!(
@@ -381,15 +383,38 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
             100.0 * (r.delta_p / 0.11752 - 1.0),
             r.l_a
         );
+        errors.push((r.c_d_box / 5.5795 - 1.0, r.delta_p / 0.11752 - 1.0));
+        last = Some(r);
     }
-    let _ = writeln!(
-        s,
-        "\nC_D from the momentum balance meets 1 % at 7.8 cells per diameter (measured with \
-         `cargo run --release -p flow --example cylinder 32`); the surface integral converges at about \
-         first order, its viscous part being the weak one (the traction fit over three cells from the wall \
-         cannot follow the boundary layer at these resolutions). Delta p, from the surface pressure at the \
-         two stagnation points, does NOT meet its target.\n"
-    );
+    let orders = |pick: fn(&(f64, f64)) -> f64| -> String {
+        errors
+            .windows(2)
+            .map(|w| format!("{:.2}", (pick(&w[0]) / pick(&w[1])).abs().log2()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if errors.len() > 1 {
+        let _ = writeln!(
+            s,
+            "\nObserved orders on successive grids: C_D (box) {}; Delta p {}.",
+            orders(|e| e.0),
+            orders(|e| e.1)
+        );
+    }
+    if let Some(r) = last {
+        let verdict = |e: f64| if e.abs() <= 0.01 { "meets" } else { "does NOT meet" };
+        let _ = writeln!(
+            s,
+            "\nOn the finest grid here ({:.1} cells per D), C_D from the momentum balance {} the 1 % target \
+             and Delta p {} it. The surface pressure is probed along the wall normal (samples at 1, 2, 3 h, \
+             quadratic extrapolation to the wall); the surface integral's viscous part (a wall-distance fit \
+             over three cells) converges more slowly than the box balance. Finer grids: \
+             `cargo run --release -p flow --example cylinder NY`.\n",
+            r.cells_per_diameter,
+            verdict(r.c_d_box / 5.5795 - 1.0),
+            verdict(r.delta_p / 0.11752 - 1.0)
+        );
+    }
     Ok(())
 }
 
