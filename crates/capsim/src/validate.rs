@@ -402,7 +402,13 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
         );
     }
     if let Some(r) = last {
-        let verdict = |e: f64| if e.abs() <= 0.01 { "meets" } else { "does NOT meet" };
+        let verdict = |e: f64| {
+            if e.abs() <= 0.01 {
+                "meets"
+            } else {
+                "does NOT meet"
+            }
+        };
         let _ = writeln!(
             s,
             "\nOn the finest grid here ({:.1} cells per D), C_D from the momentum balance {} the 1 % target \

@@ -1105,7 +1105,7 @@ impl Solver {
 }
 
 /// Jacobi-preconditioned BiCGSTAB for A x = r (x from 0), to |r| <= tol bnorm.
-fn bicgstab(
+pub(crate) fn bicgstab(
     apply: impl Fn(&[f64]) -> Vec<f64>,
     mut r: Vec<f64>,
     inv_d: &[f64],

@@ -176,16 +176,55 @@ impl Solver {
     }
 
     /// Divergence of the viscous stress mu (grad u + grad u^T), component a, face idx.
-    fn stress_divergence(&self, v: &[Padded], mu: &Padded, a: usize, idx: [isize; 3]) -> f64 {
+    /// Where the face's stencil crosses an embedded surface, the derivatives of u_a
+    /// across it take the wall value at the wall's distance theta h (Shortley-Weller,
+    /// as in the single-phase operator): the wall value is the body's velocity, or 0
+    /// for the `homogeneous` operator of the implicit solve; the cross terms
+    /// d u_b / d x_a keep their regular differences.
+    fn stress_divergence(
+        &self,
+        v: &[Padded],
+        mu: &Padded,
+        a: usize,
+        idx: [isize; 3],
+        homogeneous: bool,
+    ) -> f64 {
         let h = self.grid.h;
         let ua = |d: [isize; 3]| v[a].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
         let mut e_a = [0isize; 3];
         e_a[a] = 1;
         let cell = |d: [isize; 3]| mu.at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
-        // normal stress: cells idx (high) and idx - e_a (low)
         let u0 = ua([0; 3]);
-        let mut s = 2.0 * cell([0; 3]) * (ua(e_a) - u0) / h
-            - 2.0 * cell([-e_a[0], -e_a[1], -e_a[2]]) * (u0 - ua([-e_a[0], -e_a[1], -e_a[2]])) / h;
+        // (gradient of u_a towards the + and - neighbour along b, half the spacing sum)
+        let cross = self.embedded.as_ref().and_then(|e| {
+            let n = self.n();
+            let f = Self::fi(&n, a, [idx[0] as usize, idx[1] as usize, idx[2] as usize]);
+            let slot = e.crossing_index[a][f];
+            (slot != u32::MAX).then(|| (e, &e.crossings[slot as usize]))
+        });
+        let one_sided = |b: usize| -> (f64, f64, f64) {
+            let mut e_b = [0isize; 3];
+            e_b[b] = 1;
+            let mut side = [(ua(e_b), h), (ua([-e_b[0], -e_b[1], -e_b[2]]), h)];
+            if let Some((e, c)) = cross {
+                for (si, sd) in side.iter_mut().enumerate() {
+                    let (theta, body) = c[2 * b + si];
+                    if theta.is_finite() {
+                        let wall = if homogeneous {
+                            0.0
+                        } else {
+                            e.bodies[body].velocity[a]
+                        };
+                        *sd = (wall, theta * h);
+                    }
+                }
+            }
+            let ((up, dp), (um, dm)) = (side[0], side[1]);
+            ((up - u0) / dp, (u0 - um) / dm, 0.5 * (dp + dm))
+        };
+        // normal stress: cells idx (high) and idx - e_a (low)
+        let (gp, gm, span) = one_sided(a);
+        let mut s = (2.0 * cell([0; 3]) * gp - 2.0 * cell([-e_a[0], -e_a[1], -e_a[2]]) * gm) / span;
         for b in 0..self.dims() {
             if b == a {
                 continue;
@@ -200,11 +239,12 @@ impl Solver {
                 0.25 * (cell([0; 3]) + cell(neg(e_a)) + cell(e_b) + cell(add(e_b, neg(e_a))));
             let mu_lo = 0.25
                 * (cell([0; 3]) + cell(neg(e_a)) + cell(neg(e_b)) + cell(add(neg(e_b), neg(e_a))));
-            let hi = (ua(e_b) - u0) / h + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
-            let lo = (u0 - ua(neg(e_b))) / h + (ub([0; 3]) - ub(neg(e_a))) / h;
-            s += mu_hi * hi - mu_lo * lo;
+            let (gp, gm, span) = one_sided(b);
+            let hi = gp + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
+            let lo = gm + (ub([0; 3]) - ub(neg(e_a))) / h;
+            s += (mu_hi * hi - mu_lo * lo) / span;
         }
-        s / h
+        s
     }
 
     /// Time derivatives (R, M) of face density and momentum for velocity v and
@@ -258,7 +298,7 @@ impl Solver {
             let visc = if implicit {
                 0.0
             } else {
-                self.stress_divergence(&pv, pmu, a, ii)
+                self.stress_divergence(&pv, pmu, a, ii, false)
             };
             let mut acc = -dmom / h + visc + r * self.body[a];
             if let Some(k) = &mat.kappa {
@@ -317,6 +357,7 @@ impl Solver {
             e
         };
         // A(u) on the unknown faces (0 elsewhere), ghosts from `bcs`.
+        // (with_rho: the homogeneous operator of the correction, wall values 0)
         let apply = |u: &FaceFields, bcs: &[crate::bc::Bc; 6], with_rho: bool| -> FaceFields {
             let pv: Vec<Padded> = (0..dims)
                 .map(|a| Padded::new(ext(a), two_d, |q| self.vel_at_bc(bcs, u, a, q)))
@@ -333,7 +374,7 @@ impl Solver {
                 } else {
                     0.0
                 };
-                *o = r - dt * self.stress_divergence(&pv, mu, a, ii);
+                *o = r - dt * self.stress_divergence(&pv, mu, a, ii, with_rho);
             });
             out
         };
@@ -355,6 +396,34 @@ impl Solver {
             *o = Self::comp(rho, a)[f]
                 + dt * mu_face(a, idx) * (4.0 + 2.0 * (dims as f64 - 1.0)) / h2;
         });
+        if let Some(e) = &self.embedded {
+            // Shortley-Weller rows: 2 / (d+ + d-) (1/d+ + 1/d-) per direction, twice
+            // along the normal (see the single-phase `implicit_viscous`)
+            let h = self.grid.h;
+            self.for_each_face(&mut diag, |a, idx, o| {
+                let f = Self::fi(&n, a, idx);
+                let slot = e.crossing_index[a][f];
+                if slot == u32::MAX {
+                    return;
+                }
+                let c = &e.crossings[slot as usize];
+                let mut sum = 0.0;
+                for b in 0..dims {
+                    let d = |si: usize| {
+                        let t = c[2 * b + si].0;
+                        if t.is_finite() {
+                            t * h
+                        } else {
+                            h
+                        }
+                    };
+                    let (dp, dm) = (d(0), d(1));
+                    let w = if b == a { 2.0 } else { 1.0 };
+                    sum += w * 2.0 / (dp + dm) * (1.0 / dp + 1.0 / dm);
+                }
+                *o = Self::comp(rho, a)[f] + dt * mu_face(a, idx) * sum;
+            });
+        }
         let inv_d: Vec<f64> = flat(&diag).iter().map(|d| 1.0 / d).collect();
         let bnorm = flat(w)
             .iter()
@@ -374,6 +443,14 @@ impl Solver {
             }
         };
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        if self.embedded.is_some() {
+            // Shortley-Weller rows make the operator non-symmetric: BiCGSTAB.
+            let op = |q: &[f64]| flat(&apply(&unflat(q), &hom, true));
+            let x = crate::ns::bicgstab(op, r, &inv_d, bnorm, 1e-11, 2000)?;
+            let u: Vec<f64> = flat(w).iter().zip(&x).map(|(a, b)| a + b).collect();
+            *w = unflat(&u);
+            return Ok(0);
+        }
         let mut x = vec![0.0; r.len()];
         let mut z: Vec<f64> = r.iter().zip(&inv_d).map(|(a, d)| a * d).collect();
         let mut p = z.clone();

@@ -42,6 +42,13 @@ impl RodInTube {
 /// shear plus the end force of that gradient on the rod's section (as in the closed
 /// form, end effects otherwise neglected).
 pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
+    rod_in_tube_with(k, n, false)
+}
+
+/// As [`rod_in_tube`]; with `two_phase`, through the two-phase step (the tube full
+/// of liquid, the gas of the same properties never present): checks the no-slip
+/// walls of the two-phase stress operator.
+pub fn rod_in_tube_with(k: f64, n: usize, two_phase: bool) -> Result<RodInTube, FlowError> {
     let b = 0.45;
     let a = k * b;
     let h = 1.0 / n as f64;
@@ -50,9 +57,13 @@ pub fn rod_in_tube(k: f64, n: usize) -> Result<RodInTube, FlowError> {
     let wall = Bc::Wall { velocity: [0.0; 3] };
     let bc = [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic];
     let run = |u_rod: f64, force: f64| -> Result<(f64, f64), FlowError> {
-        let mut s = Solver::new(grid, bc, Fluid { rho: 1.0, mu: 1.0 });
+        let fluid = Fluid { rho: 1.0, mu: 1.0 };
+        let mut s = Solver::new(grid, bc, fluid);
         s.control.implicit_viscosity = true;
         s.advection = crate::ns::Advection::None;
+        if two_phase {
+            s.set_two_phase(vec![1.0; grid.cells()], fluid, fluid);
+        }
         s.set_embedded(
             vec![
                 Body {
@@ -527,6 +538,11 @@ mod tests {
         let r = rod_in_tube(0.5, 16).unwrap();
         assert!(r.rel_error().abs() < 0.02, "{r:?}");
         assert!((r.gradient_ratio - 1.0).abs() < 0.05, "{r:?}");
+        // the same through the two-phase step's stress operator (-5.3 % and a
+        // gradient ratio of 0.67 before it had Shortley-Weller walls)
+        let t = rod_in_tube_with(0.5, 16, true).unwrap();
+        assert!(t.rel_error().abs() < 0.02, "{t:?}");
+        assert!((t.gradient_ratio - 1.0).abs() < 0.05, "{t:?}");
     }
 
     #[test]
