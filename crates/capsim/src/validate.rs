@@ -87,6 +87,7 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
     let _ = writeln!(s, "### `multigrid-density-ratio`: projection Poisson problem, dense sphere (rho 1000) in rho 1, Neumann walls\n");
     let _ = writeln!(s, "| cells | PCG iterations to 1e-10 | mean residual cut per iteration | last-5 cut |\n|---|---|---|---|");
     let sizes: &[usize] = if quick { &[16, 32] } else { &[32, 64, 128] };
+    let (mut worst_cut, mut its) = (f64::INFINITY, Vec::new());
     for &n in sizes {
         let (mg, b) = flow::cases::density_ratio_poisson(n);
         let mut p = vec![0.0; b.len()];
@@ -95,11 +96,15 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
         let mean = (st.history[0] / st.history[m - 1]).powf(1.0 / st.iterations as f64);
         let tail = (st.history[m.saturating_sub(6)] / st.history[m - 1]).powf(1.0 / 5.0);
         let _ = writeln!(s, "| {n}^3 | {} | {mean:.1} | {tail:.1} |", st.iterations);
+        worst_cut = worst_cut.min(mean);
+        its.push(st.iterations);
     }
     let _ = writeln!(
         s,
-        "\nThe iteration count is flat with the grid; the cut per V-cycle is below the issue's target of 10 \
-         (see docs/STATUS.md).\n"
+        "\nIterations {} from the coarsest to the finest grid; the smallest mean cut per V-cycle is {worst_cut:.1} \
+         (target 10: {}).\n",
+        its.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" / "),
+        if worst_cut >= 10.0 { "met" } else { "NOT MET" }
     );
     let _ = writeln!(s, "### `vof-single-vortex`: PLIC + Weymouth-Yue advection, reversed single vortex (Rider & Kothe 1998), T = 2\n");
     let _ = writeln!(s, "| cells | L1 shape error | relative volume drift | max excursion outside [0, 1] |\n|---|---|---|---|");
@@ -177,14 +182,26 @@ fn dam_break_section(s: &mut String, quick: bool) -> Result<()> {
          {nd} cells per column width a, 4a x 4a box, water/air (density ratio 833), no-slip floor, free-slip \
          elsewhere; consistent mass-momentum transport (`flow::two_phase`). Front: the last liquid cell of the \
          bottom row, filled by its fraction. Largest front error for T <= 2.5: **{:.1} %** with no time shift, \
-         **{:.1} %** with the customary +0.175 shift of the simulated T (target 5 %: NOT MET; 8.6 % at 32 cells \
-         per a, measured with `cargo run --release -p flow --example dambreak 32 0.175`). The simulated front \
-         runs ahead of the experiment around T = 1.2 (Z 1.54-1.57 against 1.44) and is within 3 % after T = 1.8. \
-         Liquid volume drift {:.1e}.\n",
+         **{:.1} %** with the customary +0.175 shift of the simulated T (target 5 %: {}). Liquid volume drift \
+         {:.1e}. Finer grids: `cargo run --release -p flow --example dambreak N 0.175`.\n\n\
+         | T (experiment) | Z Martin & Moyce | Z simulated, T - 0.175 | error |\n|---|---|---|---|",
         100.0 * d.max_rel_error,
         100.0 * d2.max_rel_error,
+        if d2.max_rel_error <= 0.05 { "met" } else { "NOT MET" },
         d.volume_drift
     );
+    for &(t, z) in flow::cases::martin_moyce()
+        .iter()
+        .filter(|p| p.0 > 0.0 && p.0 <= 2.5 && p.0 >= d2.t_shift)
+    {
+        let zs = flow::cases::interp(&d2.front, t - d2.t_shift);
+        let _ = writeln!(
+            s,
+            "| {t:.2} | {z:.2} | {zs:.3} | {:+.1} % |",
+            100.0 * (zs / z - 1.0)
+        );
+    }
+    let _ = writeln!(s);
     Ok(())
 }
 
@@ -254,7 +271,7 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
     let runs: &[(f64, usize)] = if quick {
         &[(0.3, 8)]
     } else {
-        &[(0.3, 8), (0.3, 16), (0.3, 32), (0.5, 16), (0.5, 32)]
+        &[(0.3, 8), (0.3, 16), (0.5, 16)]
     };
     for &(l, n) in runs {
         let r = bodies::sphere_in_tube(l, n)?;

@@ -56,7 +56,7 @@ pub struct Cavity {
 }
 
 /// Linear interpolation in a sorted table of (x, y).
-fn interp(table: &[(f64, f64)], x: f64) -> f64 {
+pub fn interp(table: &[(f64, f64)], x: f64) -> f64 {
     let i = table.partition_point(|p| p.0 < x).clamp(1, table.len() - 1);
     let (a, b) = (table[i - 1], table[i]);
     a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)

@@ -217,21 +217,23 @@ pub fn sphere_in_tube(lambda: f64, n: usize) -> Result<SphereInTube, FlowError> 
     // Backward Euler with a step of the gap's diffusion time. The projection scheme
     // then converges to the steady Stokes flow as a fixed-point iteration, geometric
     // at a few per cent per step whatever the step: the run stops when the change
-    // still to come of both drags, estimated from the ratio r of their successive
-    // changes as |change| r / (1 - r), is below 1e-6.
+    // still to come of both drags, |change| r / (1 - r) with r the mean ratio of
+    // successive changes over the last 10 steps, is below 1e-6 of the drag.
     let dt = 2.0 * (r_tube - a).powi(2) / (PI * PI);
-    let (mut f, mut change) = ([0.0; 2], [f64::NAN; 2]);
+    let mut f = [0.0; 2];
+    let mut changes: Vec<[f64; 2]> = Vec::new();
     let mut remaining = f64::INFINITY;
-    for step in 0..5000 {
+    for _ in 0..3000 {
         s.step(dt)?;
         let f1 = drags(&s);
-        let c1 = [f1[0] - f[0], f1[1] - f[1]];
+        changes.push([(f1[0] - f[0]).abs(), (f1[1] - f[1]).abs()]);
         f = f1;
-        if step > 10 {
-            let left = |m: usize| {
-                let r = c1[m] / change[m];
-                if r > 0.0 && r < 1.0 {
-                    (c1[m] * r / (1.0 - r) / f[m]).abs()
+        let m = changes.len();
+        if m > 20 {
+            let left = |q: usize| {
+                let r = (changes[m - 1][q] / changes[m - 11][q]).powf(0.1);
+                if r < 1.0 {
+                    changes[m - 1][q] * r / (1.0 - r) / f[q].abs()
                 } else {
                     f64::INFINITY
                 }
@@ -241,7 +243,6 @@ pub fn sphere_in_tube(lambda: f64, n: usize) -> Result<SphereInTube, FlowError> 
                 break;
             }
         }
-        change = c1;
     }
     let k_box = if box_fits {
         f[1] / (6.0 * PI * a)
