@@ -466,8 +466,15 @@ impl Solver {
     }
 
     /// Discrete Laplacian of component a at face idx, ghosts from `bcs`.
-    fn laplacian_at(&self, bcs: &[Bc; 6], v: &FaceFields, a: usize, idx: [usize; 3]) -> f64 {
-        let homogeneous = !std::ptr::eq(bcs, &self.bc);
+    /// `homogeneous`: the operator of an implicit solve's correction (wall values 0).
+    fn laplacian_at(
+        &self,
+        bcs: &[Bc; 6],
+        v: &FaceFields,
+        a: usize,
+        idx: [usize; 3],
+        homogeneous: bool,
+    ) -> f64 {
         if let Some(e) = &self.embedded {
             if let Some(l) = self.embedded_laplacian(e, bcs, v, a, idx, homogeneous) {
                 return l;
@@ -537,15 +544,16 @@ impl Solver {
         crossed.then_some(lap)
     }
 
-    /// out = q - dt nu_f lap(q) on the unknown faces (0 elsewhere), with `bcs` for ghosts.
-    fn helmholtz(&self, bcs: &[Bc; 6], q: &FaceFields, dt: f64) -> FaceFields {
+    /// out = q - dt nu_f lap(q) on the unknown faces (0 elsewhere), with `bcs` for ghosts
+    /// (`homogeneous`: zero wall values on embedded surfaces too).
+    fn helmholtz(&self, bcs: &[Bc; 6], q: &FaceFields, dt: f64, homogeneous: bool) -> FaceFields {
         let n = self.n();
         let mut out = FaceFields::filled(&self.grid, 0.0);
         self.for_each_face(&mut out, |a, idx, o| {
             if self.is_unknown(a, idx[a]) {
                 let f = Self::fi(&n, a, idx);
                 let nu = Self::comp(&self.face_mu, a)[f] / Self::comp(&self.face_rho, a)[f];
-                *o = Self::comp(q, a)[f] - dt * nu * self.laplacian_at(bcs, q, a, idx);
+                *o = Self::comp(q, a)[f] - dt * nu * self.laplacian_at(bcs, q, a, idx, homogeneous);
             }
         });
         out
@@ -570,7 +578,7 @@ impl Solver {
             }
         };
         // r = rhs - A(w) with the real (affine) boundary conditions.
-        let aw = self.helmholtz(&self.bc, w, dt);
+        let aw = self.helmholtz(&self.bc, w, dt, false);
         let mask = {
             let mut m = FaceFields::filled(&self.grid, 0.0);
             let n = self.n();
@@ -651,7 +659,7 @@ impl Solver {
         let mut x = vec![0.0; r.len()];
         if self.embedded.is_some() {
             // Shortley-Weller walls make the operator non-symmetric: BiCGSTAB.
-            let op = |v: &[f64]| flat(&self.helmholtz(&hom, &unflat(v, w), dt));
+            let op = |v: &[f64]| flat(&self.helmholtz(&hom, &unflat(v, w), dt, true));
             x = bicgstab(op, r, &inv_d, bnorm, 1e-11, 2000)?;
             let mut u = flat(w);
             for i in 0..u.len() {
@@ -673,7 +681,7 @@ impl Solver {
                     tolerance: 1e-11,
                 }));
             }
-            let ap = flat(&self.helmholtz(&hom, &unflat(&p, w), dt));
+            let ap = flat(&self.helmholtz(&hom, &unflat(&p, w), dt, true));
             let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
             let alpha = rz / pap;
             for i in 0..x.len() {
@@ -883,7 +891,7 @@ impl Solver {
             let f = Self::fi(&n, a, idx);
             let visc = if viscous {
                 Self::comp(&self.face_mu, a)[f] / Self::comp(&self.face_rho, a)[f]
-                    * self.laplacian_at(&self.bc, v, a, idx)
+                    * self.laplacian_at(&self.bc, v, a, idx, false)
             } else {
                 0.0
             };

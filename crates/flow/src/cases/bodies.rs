@@ -218,7 +218,8 @@ pub fn sphere_in_tube(lambda: f64, n: usize) -> Result<SphereInTube, FlowError> 
     // then converges to the steady Stokes flow as a fixed-point iteration, geometric
     // at a few per cent per step whatever the step: the run stops when the change
     // still to come of both drags, |change| r / (1 - r) with r the mean ratio of
-    // successive changes over the last 10 steps, is below 1e-6 of the drag.
+    // successive changes over the last 10 steps, is below 1e-5 of the drag (the
+    // solves' tolerances leave noise near 1e-8 that a tighter stop cannot beat).
     let dt = 2.0 * (r_tube - a).powi(2) / (PI * PI);
     let mut f = [0.0; 2];
     let mut changes: Vec<[f64; 2]> = Vec::new();
@@ -239,7 +240,7 @@ pub fn sphere_in_tube(lambda: f64, n: usize) -> Result<SphereInTube, FlowError> 
                 }
             };
             remaining = left(0).max(left(1));
-            if remaining < 1e-6 {
+            if remaining < 1e-5 {
                 break;
             }
         }
