@@ -380,7 +380,13 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
         s,
         "| reference | | | 5.5795 | | 5.5795 | | | 0.010619 | 0.11752 | | 0.0847 |"
     );
-    let sizes: &[usize] = if quick { &[16] } else { &[16, 32, 64] };
+    // 128 cells across H (31 per D) takes about an hour on two cores: opt in.
+    let fine = std::env::var_os("CAPSIM_VALIDATE_FINE").is_some();
+    let sizes: &[usize] = match (quick, fine) {
+        (true, _) => &[16],
+        (false, false) => &[16, 32, 64],
+        (false, true) => &[16, 32, 64, 128],
+    };
     let mut last = None;
     let mut errors = Vec::new();
     for &ny in sizes {
@@ -431,8 +437,9 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
             "\nOn the finest grid here ({:.1} cells per D), C_D from the momentum balance {} the 1 % target \
              and Delta p {} it. The surface pressure is probed along the wall normal (samples at 1, 2, 3 h, \
              quadratic extrapolation to the wall); the surface integral's viscous part (a wall-distance fit \
-             over three cells) converges more slowly than the box balance. Finer grids: \
-             `cargo run --release -p flow --example cylinder NY`.\n",
+             over three cells) converges more slowly than the box balance. 128 cells across H (about \
+             an hour): `CAPSIM_VALIDATE_FINE=1 capsim validate`, or `cargo run --release -p flow --example \
+             cylinder 128`.\n",
             r.cells_per_diameter,
             verdict(r.c_d_box / 5.5795 - 1.0),
             verdict(r.delta_p / 0.11752 - 1.0)
@@ -480,8 +487,9 @@ fn contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
     }
     let _ = writeln!(
         s,
-        "\nEmbedded bodies (the tube, the capsule) keep the 90 degree condition: the liquid fraction next \
-         to them is the whole cell's.\n"
+        "\nThe angle acts on the domain's wall sides only. Embedded bodies (the tube, the capsule) have no \
+         contact condition yet: the liquid fraction next to them is the whole cell's, and fully solid cells keep \
+         the fraction they started with.\n"
     );
     Ok(())
 }
