@@ -214,6 +214,37 @@ impl Embedded {
         e
     }
 
+    /// Diagonal weight of the Shortley-Weller Laplacian at face f of component a,
+    /// sum over directions b of w_b 2 / (d+ + d-) (1/d+ + 1/d-), with d the distance
+    /// to the neighbour or to the wall (w_b = `normal_weight` along a, 1 across; the
+    /// stress form counts the normal direction twice); None where the face's stencil
+    /// crosses no surface. Grows as 1 / (theta h^2) next to a wall, which a Jacobi
+    /// preconditioner with the regular diagonal would miss.
+    pub(crate) fn wall_diagonal(&self, a: usize, f: usize, normal_weight: f64) -> Option<f64> {
+        let slot = self.crossing_index[a][f];
+        if slot == u32::MAX {
+            return None;
+        }
+        let cross = &self.crossings[slot as usize];
+        let h = self.grid.h;
+        let dims = if self.grid.is_2d() { 2 } else { 3 };
+        let mut sum = 0.0;
+        for b in 0..dims {
+            let d = |si: usize| {
+                let theta = cross[2 * b + si].0;
+                if theta.is_finite() {
+                    theta * h
+                } else {
+                    h
+                }
+            };
+            let (dp, dm) = (d(0), d(1));
+            let w = if b == a { normal_weight } else { 1.0 };
+            sum += w * 2.0 / (dp + dm) * (1.0 / dp + 1.0 / dm);
+        }
+        Some(sum)
+    }
+
     /// The union's level function at x.
     pub fn level(&self, x: [f64; 3]) -> f64 {
         nearest(&self.bodies, x, self.grid.is_2d()).0

@@ -615,32 +615,14 @@ impl Solver {
             .map(|(mu, rho)| 1.0 / (1.0 + dt * mu / rho * 2.0 * dims / h2))
             .collect();
         if let Some(e) = &self.embedded {
-            // The Shortley-Weller diagonal 2 / (d+ + d-) (1/d+ + 1/d-) per direction
-            // grows as 1 / (theta h^2) next to a wall: a Jacobi preconditioner with the
-            // regular diagonal needs many more iterations there.
-            let h = self.grid.h;
+            // the Shortley-Weller rows' own diagonal (see `Embedded::wall_diagonal`)
             let mut offset = 0;
             for a in 0..self.dims() {
                 let (mu, rho) = (Self::comp(&self.face_mu, a), Self::comp(&self.face_rho, a));
-                for (f, &slot) in e.crossing_index[a].iter().enumerate() {
-                    if slot == u32::MAX {
-                        continue;
+                for f in 0..mu.len() {
+                    if let Some(diag) = e.wall_diagonal(a, f, 1.0) {
+                        inv_d[offset + f] = 1.0 / (1.0 + dt * mu[f] / rho[f] * diag);
                     }
-                    let cross = &e.crossings[slot as usize];
-                    let mut diag = 0.0;
-                    for b in 0..self.dims() {
-                        let d = |si: usize| {
-                            let theta = cross[2 * b + si].0;
-                            if theta.is_finite() {
-                                theta * h
-                            } else {
-                                h
-                            }
-                        };
-                        let (dp, dm) = (d(0), d(1));
-                        diag += 2.0 / (dp + dm) * (1.0 / dp + 1.0 / dm);
-                    }
-                    inv_d[offset + f] = 1.0 / (1.0 + dt * mu[f] / rho[f] * diag);
                 }
                 offset += mu.len();
             }

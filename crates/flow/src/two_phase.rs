@@ -397,31 +397,12 @@ impl Solver {
                 + dt * mu_face(a, idx) * (4.0 + 2.0 * (dims as f64 - 1.0)) / h2;
         });
         if let Some(e) = &self.embedded {
-            // Shortley-Weller rows: 2 / (d+ + d-) (1/d+ + 1/d-) per direction, twice
-            // along the normal (see the single-phase `implicit_viscous`)
-            let h = self.grid.h;
+            // the Shortley-Weller rows' own diagonal, the normal direction twice
             self.for_each_face(&mut diag, |a, idx, o| {
                 let f = Self::fi(&n, a, idx);
-                let slot = e.crossing_index[a][f];
-                if slot == u32::MAX {
-                    return;
+                if let Some(sum) = e.wall_diagonal(a, f, 2.0) {
+                    *o = Self::comp(rho, a)[f] + dt * mu_face(a, idx) * sum;
                 }
-                let c = &e.crossings[slot as usize];
-                let mut sum = 0.0;
-                for b in 0..dims {
-                    let d = |si: usize| {
-                        let t = c[2 * b + si].0;
-                        if t.is_finite() {
-                            t * h
-                        } else {
-                            h
-                        }
-                    };
-                    let (dp, dm) = (d(0), d(1));
-                    let w = if b == a { 2.0 } else { 1.0 };
-                    sum += w * 2.0 / (dp + dm) * (1.0 / dp + 1.0 / dm);
-                }
-                *o = Self::comp(rho, a)[f] + dt * mu_face(a, idx) * sum;
             });
         }
         let inv_d: Vec<f64> = flat(&diag).iter().map(|d| 1.0 / d).collect();
