@@ -82,8 +82,8 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// Run one flow case only and write OUT/NAME.md (and its plot) instead of the
-        /// report: static-drop, contact-angle, rising-bubble, dam-break or
-        /// embedded-bodies.
+        /// report: static-drop, contact-angle, rising-bubble, dam-break,
+        /// embedded-bodies or embedded-contact-angle.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },

@@ -118,6 +118,7 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
     contact_angle_section(s, quick)?;
     bubble_section(s, figs, quick)?;
     bodies_section(s, quick)?;
+    embedded_contact_angle_section(s, quick)?;
     let _ =
         writeln!(
         s,
@@ -134,12 +135,13 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
 }
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 5] = [
+pub const FLOW_CASES: [&str; 6] = [
     "static-drop",
     "contact-angle",
     "rising-bubble",
     "dam-break",
     "embedded-bodies",
+    "embedded-contact-angle",
 ];
 
 /// Runs one flow case and writes `dir/NAME.md` (plots under `dir/validation/`).
@@ -159,6 +161,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
         "rising-bubble" => bubble_section(&mut s, &figs, quick)?,
         "dam-break" => dam_break_section(&mut s, quick)?,
         "embedded-bodies" => bodies_section(&mut s, quick)?,
+        "embedded-contact-angle" => embedded_contact_angle_section(&mut s, quick)?,
         other => bail!(
             "validate --only: unknown case '{other}'; allowed: {}",
             FLOW_CASES.join(", ")
@@ -487,9 +490,69 @@ fn contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
     }
     let _ = writeln!(
         s,
-        "\nThe angle acts on the domain's wall sides only. Embedded bodies (the tube, the capsule) have no \
-         contact condition yet: the liquid fraction next to them is the whole cell's, and fully solid cells keep \
-         the fraction they started with.\n"
+        "\nThe angle here acts on the domain's wall sides; embedded bodies take theirs through the ghost \
+         liquid of their solid parts (`embedded-contact-angle` below).\n"
+    );
+    Ok(())
+}
+
+/// Drop on an embedded wall (flat off the grid lines, or a disc) with a contact angle.
+fn embedded_contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
+    use flow::cases::interfacial::{sessile_drop_embedded, EmbeddedWall};
+    let _ = writeln!(
+        s,
+        "### `embedded-contact-angle`: 2-D drop relaxing on an embedded wall with a contact angle\n\n\
+         The `contact-angle` set-up with the wall an embedded body: the plane y = 0.137 (4.38 cells up at 32 \
+         cells per unit, so the wall row is cut) or a disc of radius 0.4 centred on the axis (12.8 cells in \
+         radius at 32). Initial drop: the disc of radius 0.3 (flat) or 0.25 (disc wall) centred on the wall's top \
+         point, minus the solid; implicit viscosity. The angle acts through the ghost liquid of the cells' \
+         solid parts (`flow::wetting`: the fraction at the mirror point across the surface, shifted along it by \
+         2 |phi| cot(theta)). Reference: the equilibrium circular arc of the same liquid area meeting the wall \
+         at theta (for the disc: d^2 = R^2 + r^2 - 2 R r cos(theta), area pi r^2 - lens); compared is the liquid \
+         thickness over the axis column with the arc's exact column mean, and the angle whose arc has the \
+         measured thickness.\n\n\
+         | wall | theta [deg] | cells per R0 | t | steps | thickness error | apparent angle [deg] | max abs(u) | volume drift |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let runs: &[(EmbeddedWall, f64, usize, f64)] = if quick {
+        &[(EmbeddedWall::Flat, 120.0, 32, 1.0)]
+    } else {
+        &[
+            (EmbeddedWall::Flat, 30.0, 32, 6.0),
+            (EmbeddedWall::Flat, 60.0, 32, 3.0),
+            (EmbeddedWall::Flat, 90.0, 32, 3.0),
+            (EmbeddedWall::Flat, 120.0, 32, 3.0),
+            (EmbeddedWall::Flat, 150.0, 32, 3.0),
+            (EmbeddedWall::Flat, 60.0, 64, 3.0),
+            (EmbeddedWall::Flat, 120.0, 64, 3.0),
+            (EmbeddedWall::Circle, 60.0, 32, 3.0),
+            (EmbeddedWall::Circle, 90.0, 32, 3.0),
+            (EmbeddedWall::Circle, 120.0, 32, 3.0),
+            (EmbeddedWall::Circle, 60.0, 64, 3.0),
+            (EmbeddedWall::Circle, 120.0, 64, 3.0),
+        ]
+    };
+    let mut worst: f64 = 0.0;
+    for &(wall, theta, n, t) in runs {
+        let r = sessile_drop_embedded(theta, wall, n, t)?;
+        let name = match wall {
+            EmbeddedWall::Flat => "flat",
+            EmbeddedWall::Circle => "disc",
+        };
+        let _ = writeln!(
+            s,
+            "| {name} | {theta} | {:.1} | {t} | {} | {:+.2} % | {:.2} | {:.1e} | {:.1e} |",
+            r.cells_per_radius,
+            r.steps,
+            100.0 * r.height_error,
+            r.apparent_angle,
+            r.u_max,
+            r.volume_drift
+        );
+        worst = worst.max(r.volume_drift.abs());
+    }
+    let _ = writeln!(
+        s,
+        "\nLargest liquid-volume drift over these runs: {worst:.1e} (target 1e-10).\n"
     );
     Ok(())
 }

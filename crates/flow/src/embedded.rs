@@ -75,6 +75,12 @@ pub struct Embedded {
     /// For each crossing face, per (direction b, side +/-): (theta, body), theta NaN
     /// where that neighbour is in the fluid.
     pub(crate) crossings: Vec<[(f64, usize); 6]>,
+    /// Contact angle of each body [rad], measured through the liquid (pi/2 by
+    /// default); used by two-phase runs ([`crate::wetting`]). Set through
+    /// [`crate::ns::Solver::set_body_contact_angle`].
+    pub contact_angle: Vec<f64>,
+    /// The cells whose solid parts carry the contact angle.
+    pub(crate) wetting: crate::wetting::WettingBand,
     grid: Grid,
 }
 
@@ -170,8 +176,12 @@ impl Embedded {
             owner,
             crossing_index: [Vec::new(), Vec::new(), Vec::new()],
             crossings: Vec::new(),
+            contact_angle: Vec::new(),
+            wetting: crate::wetting::WettingBand::default(),
             grid: *grid,
         };
+        e.contact_angle = vec![std::f64::consts::FRAC_PI_2; e.bodies.len()];
+        e.wetting = crate::wetting::WettingBand::new(grid, &e);
         // Shortley-Weller crossings of every fluid face's stencil, found once.
         for a in 0..dims {
             let mut nf = n;

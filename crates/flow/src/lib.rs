@@ -19,3 +19,4 @@ pub mod tension;
 pub mod two_phase;
 pub mod vof;
 pub mod vtk;
+pub mod wetting;

@@ -226,6 +226,44 @@ impl Solver {
         Ok(())
     }
 
+    /// Contact angle of embedded body `body` (index into the bodies given to
+    /// [`Solver::set_embedded`]) in a two-phase run, in degrees, measured through the
+    /// liquid (90: the default). Errors for an angle outside (0, 180) or a body that
+    /// does not exist.
+    pub fn set_body_contact_angle(&mut self, body: usize, degrees: f64) -> Result<(), FlowError> {
+        if !(degrees > 0.0 && degrees < 180.0) {
+            return Err(FlowError::Invalid {
+                what: "body contact angle [degrees]",
+                value: degrees,
+                allowed: "between 0 and 180, exclusive",
+            });
+        }
+        let Some(e) = &mut self.embedded else {
+            return Err(FlowError::Invalid {
+                what: "body index for a contact angle",
+                value: body as f64,
+                allowed: "call set_embedded first",
+            });
+        };
+        if body >= e.contact_angle.len() {
+            return Err(FlowError::Invalid {
+                what: "body index for a contact angle",
+                value: body as f64,
+                allowed: "below the number of bodies",
+            });
+        }
+        e.contact_angle[body] = degrees.to_radians();
+        Ok(())
+    }
+
+    /// Sets the ghost liquid in the solid parts of cells next to embedded bodies from
+    /// their contact angles ([`crate::wetting`]).
+    fn refresh_wetting(&mut self) {
+        if let (Some(e), Some(tp)) = (&self.embedded, &mut self.two_phase) {
+            crate::wetting::refresh(&self.grid, e, &mut tp.vof);
+        }
+    }
+
     /// Embeds solid bodies: their union closes faces (open fractions), faces whose
     /// centre is inside a body take its velocity, and the viscous stencils see no slip
     /// on the surfaces ([`crate::embedded`]). `depth`: subdivision levels of the
@@ -1032,10 +1070,12 @@ impl Solver {
     /// Advances one step of size dt (SSP-RK2, both stages projected).
     pub fn step(&mut self, dt: f64) -> Result<(), FlowError> {
         if self.two_phase.is_some() {
+            self.refresh_wetting();
             self.step_two_phase(dt)?;
             if let Some(tp) = &mut self.two_phase {
                 tp.vof.advect(&self.vel, &self.open, dt);
             }
+            self.refresh_wetting();
             self.update_properties();
             return Ok(());
         }

@@ -30,6 +30,10 @@ pub struct Vof {
     /// sides (pi/2, the default, mirrors the fraction). Set through
     /// [`crate::ns::Solver::set_contact_angle`].
     pub contact_angle: [f64; 6],
+    /// Next to embedded bodies: the part of each cell's fraction that lies in its
+    /// solid part (a ghost that sets the contact angle, [`crate::wetting`]), as a
+    /// fraction of the whole cell; left out of [`Vof::volume`]. Empty without bodies.
+    pub solid_part: Vec<f64>,
     steps: usize,
 }
 
@@ -41,6 +45,7 @@ impl Vof {
             bc,
             c,
             contact_angle: [std::f64::consts::FRAC_PI_2; 6],
+            solid_part: Vec::new(),
             steps: 0,
         }
     }
@@ -148,13 +153,14 @@ impl Vof {
         })
     }
 
-    /// Liquid volume sum(c) h^d.
+    /// Liquid volume sum(c - solid part) h^d (the solid parts' ghost liquid left out).
     pub fn volume(&self) -> f64 {
         let h = self.grid.h;
         let hd = if self.grid.is_2d() { h * h } else { h * h * h };
         // compensated (Kahan) sum: the conservation test looks at 1e-12
         let (mut s, mut comp) = (0.0f64, 0.0f64);
-        for &x in &self.c {
+        for (i, &x) in self.c.iter().enumerate() {
+            let x = x - self.solid_part.get(i).copied().unwrap_or(0.0);
             let y = x - comp;
             let t = s + y;
             comp = (t - s) - y;
@@ -165,13 +171,13 @@ impl Vof {
 
     /// Fraction at a possibly out-of-range cell (boundary ghosts: wrap, inflow
     /// fraction, mirror; one layer deep the mirror is the boundary cell itself).
-    fn at(&self, c: &[f64], idx: [isize; 3]) -> f64 {
+    pub(crate) fn at(&self, c: &[f64], idx: [isize; 3]) -> f64 {
         crate::tension::Fractions::with_contact(self.grid, &self.bc, &self.contact_angle, c).at(idx)
     }
 
     /// Youngs normal (pointing out of the liquid, -grad c), l1-normalised: central
     /// differences across the cell, weighted (1, 2, 1) in each tangential direction.
-    fn normal(&self, c: &[f64], i: [isize; 3]) -> [f64; 3] {
+    pub(crate) fn normal(&self, c: &[f64], i: [isize; 3]) -> [f64; 3] {
         let two_d = self.grid.is_2d();
         let dims = if two_d { 2 } else { 3 };
         let mut n = [0.0; 3];

@@ -245,6 +245,208 @@ pub fn sessile_drop(theta: f64, n: usize, t_end: f64) -> Result<SessileDrop, Flo
     })
 }
 
+/// The embedded wall of [`sessile_drop_embedded`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EmbeddedWall {
+    /// The plane y = 0.137, off the grid lines (the solid below it).
+    Flat,
+    /// A solid disc of radius 0.4 centred on the symmetry axis at y = 0.013 (its top
+    /// at y = 0.413).
+    Circle,
+}
+
+/// Result of a sessile drop on an embedded wall.
+#[derive(Debug, Clone, Copy)]
+pub struct EmbeddedSessileDrop {
+    /// Contact angle set on the body [degrees].
+    pub theta: f64,
+    /// The wall.
+    pub wall: EmbeddedWall,
+    /// Cells per radius of the initial disc.
+    pub cells_per_radius: f64,
+    /// Liquid thickness over the column next to the axis (the liquid area of the
+    /// fluid parts over h) over the exact column mean for the equilibrium cap of the
+    /// same area, minus 1.
+    pub height_error: f64,
+    /// The angle whose equilibrium cap has the measured thickness [degrees].
+    pub apparent_angle: f64,
+    /// Largest |u| at the end.
+    pub u_max: f64,
+    /// Relative change of the liquid volume.
+    pub volume_drift: f64,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// Area of the intersection of two discs of radii `a`, `b` with centres `d` apart.
+fn lens_area(a: f64, b: f64, d: f64) -> f64 {
+    if d >= a + b {
+        return 0.0;
+    }
+    if d <= (a - b).abs() {
+        return std::f64::consts::PI * a.min(b).powi(2);
+    }
+    let ca = ((d * d + a * a - b * b) / (2.0 * d * a)).clamp(-1.0, 1.0);
+    let cb = ((d * d + b * b - a * a) / (2.0 * d * b)).clamp(-1.0, 1.0);
+    let k = ((-d + a + b) * (d + a - b) * (d - a + b) * (d + a + b)).max(0.0);
+    a * a * ca.acos() + b * b * cb.acos() - 0.5 * k.sqrt()
+}
+
+/// Bisection for the root of an increasing function on [lo, hi].
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Mean over x in [0, h] of the liquid thickness of the equilibrium drop of area
+/// `area` [both halves] meeting `wall` at `theta` [rad]: a circular arc of radius r,
+/// for the flat wall r = sqrt(A / (theta - sin theta cos theta)); on the disc of
+/// radius R the two circles meet at theta when their centres are
+/// d = sqrt(R^2 + r^2 - 2 R r cos theta) apart, and r solves
+/// pi r^2 - lens(R, r, d) = A.
+fn cap_column_mean(wall: EmbeddedWall, area: f64, theta: f64, h: f64) -> f64 {
+    use std::f64::consts::PI;
+    let mean = |f: &dyn Fn(f64) -> f64| -> f64 {
+        let m = 2000;
+        (0..m)
+            .map(|k| f((k as f64 + 0.5) * h / m as f64))
+            .sum::<f64>()
+            / m as f64
+    };
+    match wall {
+        EmbeddedWall::Flat => {
+            let r = (area / (theta - theta.sin() * theta.cos())).sqrt();
+            let yc = -r * theta.cos();
+            mean(&|x| (yc + (r * r - x * x).max(0.0).sqrt()).max(0.0))
+        }
+        EmbeddedWall::Circle => {
+            let big = 0.4;
+            let d = |r: f64| (big * big + r * r - 2.0 * big * r * theta.cos()).sqrt();
+            let r = bisect(|r| PI * r * r - lens_area(big, r, d(r)) - area, 1e-4, 10.0);
+            let dc = d(r);
+            mean(&|x| {
+                let top = dc + (r * r - x * x).max(0.0).sqrt();
+                let wall = (big * big - x * x).max(0.0).sqrt();
+                (top - wall).max(0.0)
+            })
+        }
+    }
+}
+
+/// A 2-D drop relaxing on an embedded wall with contact angle `theta` [degrees] until
+/// it is the equilibrium cap of its area (the set-up of [`sessile_drop`], the wall now
+/// an embedded body: a plane off the grid lines or a disc). Initial drop: the disc of
+/// radius 0.3 (flat) or 0.25 (circle) centred on the wall's top point, minus the
+/// solid; half of it with a symmetry plane through the axis; sigma = 1, rho = 1 and
+/// mu = 0.05 in both fluids, implicit viscosity, no slip on the body; `n` cells per
+/// unit, run to `t_end`. The liquid thickness over the column next to the axis is
+/// compared with the exact column mean of the cap whose area is the liquid area the
+/// run carries, and turned into the apparent contact angle.
+pub fn sessile_drop_embedded(
+    theta: f64,
+    wall: EmbeddedWall,
+    n: usize,
+    t_end: f64,
+) -> Result<EmbeddedSessileDrop, FlowError> {
+    use crate::embedded::Body;
+    use crate::shapes::Shape;
+    if !(theta > 0.0 && theta < 180.0) {
+        return Err(FlowError::Invalid {
+            what: "contact angle [degrees]",
+            value: theta,
+            allowed: "between 0 and 180, exclusive",
+        });
+    }
+    let h = 1.0 / n as f64;
+    let grid = Grid::new_2d(n, n, h);
+    let no_slip = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [
+        Bc::Symmetry,
+        no_slip,
+        no_slip,
+        no_slip,
+        Bc::Periodic,
+        Bc::Periodic,
+    ];
+    let fluid = Fluid { rho: 1.0, mu: 0.05 };
+    let (shape, top, r0) = match wall {
+        EmbeddedWall::Flat => (
+            Shape::Box {
+                lo: [-1.0, -1.0, -1.0],
+                hi: [2.0, 0.137, 1.0],
+            },
+            0.137,
+            0.3,
+        ),
+        EmbeddedWall::Circle => (
+            Shape::Sphere {
+                centre: [0.0, 0.013, 0.0],
+                radius: 0.4,
+            },
+            0.413,
+            0.25,
+        ),
+    };
+    let mut s = Solver::new(grid, bc, fluid);
+    s.control.implicit_viscosity = true;
+    s.control.poisson_tol = 1e-11;
+    s.set_two_phase(Vof::fill_ball(&grid, [0.0, top, 0.0], r0), fluid, fluid);
+    s.set_surface_tension(1.0);
+    s.set_embedded(
+        vec![Body {
+            shape,
+            velocity: [0.0; 3],
+        }],
+        5,
+    );
+    s.set_body_contact_angle(0, theta)?;
+    let mut steps = 0;
+    let mut vol0 = None;
+    while s.t < t_end * (1.0 - 1e-12) {
+        let dt = s.stable_dt().min(t_end - s.t);
+        s.step(dt)?;
+        // the first step splits the cut cells' fractions into fluid and solid parts
+        vol0.get_or_insert_with(|| s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume()));
+        steps += 1;
+    }
+    let tp = s.two_phase.as_ref().expect("two-phase");
+    let vol0 = vol0.unwrap_or(0.0);
+    let vol = tp.vof.volume();
+    let area = 2.0 * vol;
+    let liquid = |id: usize| tp.vof.c[id] - tp.vof.solid_part.get(id).copied().unwrap_or(0.0);
+    let height = h * (0..n).map(|j| liquid(grid.c(0, j, 0))).sum::<f64>();
+    let th = theta.to_radians();
+    let exact = cap_column_mean(wall, area, th, h);
+    let apparent = bisect(
+        |t| cap_column_mean(wall, area, t, h) - height,
+        1e-3,
+        std::f64::consts::PI - 1e-3,
+    );
+    let u_max = s
+        .vel
+        .x
+        .iter()
+        .chain(&s.vel.y)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    Ok(EmbeddedSessileDrop {
+        theta,
+        wall,
+        cells_per_radius: r0 / h,
+        height_error: height / exact - 1.0,
+        apparent_angle: apparent.to_degrees(),
+        u_max,
+        volume_drift: (vol - vol0) / vol0,
+        steps,
+    })
+}
+
 /// Interface length of a 2-D fraction field: the length of the c = 1/2 contour of the
 /// fraction averaged to the cell corners (marching squares, linear along the cell
 /// edges). For a circle the error is second order (0.25 %, 0.05 %, 0.008 % at 10, 20,

@@ -1,0 +1,287 @@
+//! Contact angle on embedded surfaces: the liquid fraction of the cells' solid parts.
+//!
+//! Next to an embedded body the volume fraction `c` of a cell is that of the whole
+//! cell: the fluid part carries the liquid that the fluxes brought in, the solid part a
+//! *ghost* fraction that only the stencils read (Youngs normals, height functions,
+//! densities). The ghost fraction is what sets the contact angle, as the ghost rows do
+//! on domain walls (Afkhami & Bussmann, Int. J. Numer. Meth. Fluids 57, 2008).
+//!
+//! Each step, for every cell with a solid part within [`BAND`] cells of the surface,
+//! the ghost fraction is the (multilinearly interpolated) fraction at the mirror
+//! point of the solid part's centroid x (level phi < 0) across the surface, shifted
+//! along the wall:
+//!
+//!   c_ghost(x) = c(x - 2 phi n_s - 2 |phi| cot(theta) t),
+//!
+//! with n_s the unit surface normal (into the fluid), theta the body's contact angle
+//! (through the liquid) and t the unit tangent along the wall of the interface normal
+//! (out of the liquid) of the nearest interfacial cell that touches the wall (centre
+//! within [`NEAR_WALL`] h of the surface, mostly fluid); without one the shift is
+//! dropped (a bath, dry gas). Why a shifted mirror: if the interface leaves the wall
+//! as x_t(y) = x0 + s y + k y^2 / 2 (y the distance from the wall, s = -cot(theta) its
+//! tangential slope there), the ghost interface is x_t(y) - 2 y s at depth y, which
+//! is the interface continued into the solid to second order, so the heights through
+//! the ghosts keep the curvature of the wall row. (A plane at the angle through the
+//! contact point, tried first, continues it only to first order: on a wall row cut at
+//! a tenth of a cell the curvature there came out 40 % low and a 90 degree drop spread
+//! to 88 degrees.) At 90 degrees on a grid-aligned wall this is the mirror of the
+//! domain walls ([`crate::tension`]).
+//!
+//! The solid parts are kept in [`crate::vof::Vof::solid_part`] (as fractions of the
+//! whole cell) and left out of [`crate::vof::Vof::volume`], so the refresh moves no
+//! liquid: the liquid volume stays conserved to round-off.
+
+use crate::embedded::Embedded;
+use crate::grid::Grid;
+use crate::vof::Vof;
+
+/// Depth of the refreshed layer of solid parts [cells] (the height-function stencil
+/// reaches three cells beyond an interfacial cell).
+pub const BAND: f64 = 4.5;
+/// An interfacial cell gives the contact line if its centre lies within this many
+/// cells of the surface.
+pub const NEAR_WALL: f64 = 2.0;
+/// Search radius for that cell [cells, Chebyshev].
+const RADIUS: isize = 3;
+
+/// Geometry of the refreshed layer, found once per grid and bodies.
+#[derive(Debug, Clone, Default)]
+pub struct WettingBand {
+    /// Cells with a solid part within [`BAND`] cells of the surface: (cell, fluid
+    /// fraction of the cell, body index, level at the centre).
+    cells: Vec<(usize, f64, usize, f64)>,
+    /// Per cell: fluid fraction >= 1/2 and centre within [`NEAR_WALL`] h of a surface.
+    near_wall: Vec<bool>,
+}
+
+impl WettingBand {
+    /// The layer of `e` on `grid`.
+    pub fn new(grid: &Grid, e: &Embedded) -> Self {
+        let h = grid.h;
+        let mut cells = Vec::new();
+        let mut near_wall = vec![false; grid.cells()];
+        for k in 0..grid.nz {
+            for j in 0..grid.ny {
+                for i in 0..grid.nx {
+                    let id = grid.c(i, j, k);
+                    let x = centre(grid, [i, j, k]);
+                    let (lev, b) = e.nearest(x);
+                    let cs = e.fractions.cell[id];
+                    if cs < 1.0 && lev > -BAND * h {
+                        cells.push((id, cs, b, lev));
+                    }
+                    near_wall[id] = cs >= 0.5 && lev < NEAR_WALL * h;
+                }
+            }
+        }
+        Self { cells, near_wall }
+    }
+}
+
+fn centre(grid: &Grid, idx: [usize; 3]) -> [f64; 3] {
+    let mut x = grid.centre(idx[0], idx[1], idx[2]);
+    if grid.is_2d() {
+        x[2] = 0.0;
+    }
+    x
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
+    let m = dot(a, a).sqrt();
+    (m > 1e-300).then(|| [a[0] / m, a[1] / m, a[2] / m])
+}
+
+/// Refreshes the solid parts of the cells in the bodies' wetting band for their
+/// contact angles `e.contact_angle` (see the module documentation). The first call
+/// splits each cut cell's fraction c into a fluid part cs c and a solid part
+/// (1 - cs) c.
+pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
+    let band = &e.wetting;
+    let theta = &e.contact_angle;
+    let h = grid.h;
+    let two_d = grid.is_2d();
+    let d = if two_d { 2 } else { 3 };
+    if vof.solid_part.len() != vof.c.len() {
+        vof.solid_part = vof
+            .c
+            .iter()
+            .zip(&e.fractions.cell)
+            .map(|(c, cs)| (1.0 - cs) * c)
+            .collect();
+    }
+    let c0 = vof.c.clone();
+    let fluid_part = |id: usize| -> Option<f64> {
+        let cs = e.fractions.cell[id];
+        (cs >= 0.5).then(|| ((c0[id] - vof.solid_part[id]) / cs).clamp(0.0, 1.0))
+    };
+    let n = [grid.nx as isize, grid.ny as isize, grid.nz as isize];
+    let index = |p: [isize; 3]| -> Option<usize> {
+        (0..3)
+            .all(|a| p[a] >= 0 && p[a] < n[a])
+            .then(|| grid.c(p[0] as usize, p[1] as usize, p[2] as usize))
+    };
+    let unflat = |id: usize| -> [isize; 3] {
+        let nx = grid.nx;
+        let ny = grid.ny;
+        [
+            (id % nx) as isize,
+            ((id / nx) % ny) as isize,
+            (id / (nx * ny)) as isize,
+        ]
+    };
+    // Per interfacial near-wall cell, computed once: the unit tangent t along the wall
+    // (the part of its Youngs normal, out of the liquid, tangent to the wall) and the
+    // body of that wall.
+    let mut tangents: Vec<Option<Option<([f64; 3], usize)>>> = vec![None; grid.cells()];
+    let mut tangent_of = |id: usize| -> Option<([f64; 3], usize)> {
+        if let Some(p) = tangents[id] {
+            return p;
+        }
+        let p = (|| {
+            if !band.near_wall[id] {
+                return None;
+            }
+            let cf = fluid_part(id)?;
+            if !(1e-6..=1.0 - 1e-6).contains(&cf) {
+                return None;
+            }
+            let ii = unflat(id);
+            let ni = unit(vof.normal(&c0, ii))?;
+            let xc = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
+            let (_, b) = e.nearest(xc);
+            let ns = unit(e.bodies[b].shape.gradient(xc, two_d, h))?;
+            let nn = dot(ni, ns);
+            let t = unit([ni[0] - nn * ns[0], ni[1] - nn * ns[1], ni[2] - nn * ns[2]])?;
+            // an interface nearly parallel to the wall has no contact line here
+            (dot(ni, t) >= 0.1).then_some((t, b))
+        })();
+        tangents[id] = Some(p);
+        p
+    };
+    let mut updates = Vec::with_capacity(band.cells.len());
+    for &(id, cs, b, lev) in &band.cells {
+        let ii = unflat(id);
+        let xx = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
+        // nearest interfacial near-wall cell
+        let mut best: Option<(f64, usize)> = None;
+        let rz = if two_d { 0 } else { RADIUS };
+        for dk in -rz..=rz {
+            for dj in -RADIUS..=RADIUS {
+                for di in -RADIUS..=RADIUS {
+                    let Some(q) = index([ii[0] + di, ii[1] + dj, ii[2] + dk]) else {
+                        continue;
+                    };
+                    if tangent_of(q).is_none() {
+                        continue;
+                    }
+                    let r2 = (di * di + dj * dj + dk * dk) as f64;
+                    if best.is_none_or(|(r, _)| r2 < r) {
+                        best = Some((r2, q));
+                    }
+                }
+            }
+        }
+        let Some(ns) = unit(e.bodies[b].shape.gradient(xx, two_d, h)) else {
+            continue;
+        };
+        // the solid part's centroid (the cell centre, or in a cut cell the flat-wall
+        // estimate (1 - cs) h / 2 below the surface) and its level phi <= 0
+        let phi = if cs > 0.0 { -0.5 * (1.0 - cs) * h } else { lev };
+        // its mirror point across the surface, shifted along it by -2 |phi| cot(theta) t
+        let mut xm = xx;
+        for a in 0..d {
+            xm[a] -= (lev + phi) * ns[a];
+        }
+        if let Some((t, bi)) = best.and_then(|(_, q)| tangent_of(q)) {
+            let cot = theta[bi].cos() / theta[bi].sin();
+            for a in 0..d {
+                xm[a] -= 2.0 * phi.abs() * cot * t[a];
+            }
+        }
+        updates.push((id, (1.0 - cs) * interpolate(grid, vof, &c0, xm)));
+    }
+    for (id, part) in updates {
+        vof.c[id] += part - vof.solid_part[id];
+        vof.solid_part[id] = part;
+    }
+}
+
+/// Multilinear interpolation of the fractions `c` at x (ghosts beyond the domain).
+fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
+    let d = if grid.is_2d() { 2 } else { 3 };
+    let mut i0 = [0isize; 3];
+    let mut w = [0.0; 3];
+    for a in 0..d {
+        let q = (x[a] - grid.origin[a]) / grid.h - 0.5;
+        i0[a] = q.floor() as isize;
+        w[a] = q - i0[a] as f64;
+    }
+    let mut v = 0.0;
+    for m in 0..(1usize << d) {
+        let mut q = i0;
+        let mut wt = 1.0;
+        for a in 0..d {
+            if (m >> a) & 1 == 1 {
+                q[a] += 1;
+                wt *= w[a];
+            } else {
+                wt *= 1.0 - w[a];
+            }
+        }
+        if wt != 0.0 {
+            v += wt * vof.at(c, q);
+        }
+    }
+    v.clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::cases::interfacial::{sessile_drop_embedded, EmbeddedWall};
+    use crate::embedded::Body;
+    use crate::shapes::Shape;
+
+    #[test]
+    fn ninety_degrees_on_a_cut_wall_keeps_the_half_disc() {
+        // the wall row is cut 0.38 h up; a plane through the contact point (first
+        // order) spread this drop to 88.4 degrees by t = 0.5
+        let r = sessile_drop_embedded(90.0, EmbeddedWall::Flat, 32, 0.5).unwrap();
+        assert!((r.apparent_angle - 90.0).abs() < 1.0, "{r:?}");
+        assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn the_angle_sets_the_equilibrium_cap() {
+        let r = sessile_drop_embedded(120.0, EmbeddedWall::Flat, 32, 3.0).unwrap();
+        assert!((r.apparent_angle - 120.0).abs() < 1.0, "{r:?}");
+        assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn bad_angles_and_bodies_are_refused() {
+        let g = crate::grid::Grid::new_2d(8, 8, 0.125);
+        let wall = crate::bc::Bc::Wall { velocity: [0.0; 3] };
+        let fluid = crate::ns::Fluid { rho: 1.0, mu: 0.1 };
+        let mut s = crate::ns::Solver::new(g, [wall; 6], fluid);
+        assert!(s.set_body_contact_angle(0, 60.0).is_err(), "no bodies yet");
+        s.set_embedded(
+            vec![Body {
+                shape: Shape::Sphere {
+                    centre: [0.5, 0.5, 0.0],
+                    radius: 0.2,
+                },
+                velocity: [0.0; 3],
+            }],
+            3,
+        );
+        assert!(s.set_body_contact_angle(1, 60.0).is_err());
+        assert!(s.set_body_contact_angle(0, 0.0).is_err());
+        assert!(s.set_body_contact_angle(0, 180.0).is_err());
+        assert!(s.set_body_contact_angle(0, f64::NAN).is_err());
+        assert!(s.set_body_contact_angle(0, 45.0).is_ok());
+    }
+}
