@@ -83,7 +83,8 @@ enum Command {
         quick: bool,
         /// Run one flow case only and write OUT/NAME.md (and its plot) instead of the
         /// report: static-drop, contact-angle, rising-bubble, dam-break,
-        /// embedded-bodies or embedded-contact-angle.
+        /// embedded-bodies (which includes confined-cylinder), confined-cylinder or
+        /// embedded-contact-angle.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },

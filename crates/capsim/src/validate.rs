@@ -135,12 +135,13 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
 }
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 6] = [
+pub const FLOW_CASES: [&str; 7] = [
     "static-drop",
     "contact-angle",
     "rising-bubble",
     "dam-break",
     "embedded-bodies",
+    "confined-cylinder",
     "embedded-contact-angle",
 ];
 
@@ -162,6 +163,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
         "dam-break" => dam_break_section(&mut s, quick)?,
         "embedded-bodies" => bodies_section(&mut s, quick)?,
         "embedded-contact-angle" => embedded_contact_angle_section(&mut s, quick)?,
+        "confined-cylinder" => confined_cylinder_section(&mut s, quick)?,
         other => bail!(
             "validate --only: unknown case '{other}'; allowed: {}",
             FLOW_CASES.join(", ")
@@ -371,6 +373,13 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
             100.0 * (unbounded / 0.5 - 1.0)
         );
     }
+    confined_cylinder_section(s, quick)
+}
+
+/// Schafer & Turek 2D-1 on a grid sequence (128 cells across H with
+/// `CAPSIM_VALIDATE_FINE`).
+fn confined_cylinder_section(s: &mut String, quick: bool) -> Result<()> {
+    use flow::cases::bodies;
     let _ = writeln!(
         s,
         "### `confined-cylinder`: Schafer & Turek (1996) 2D-1, Re = 20\n\n\

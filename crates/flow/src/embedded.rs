@@ -968,9 +968,10 @@ impl crate::ns::Solver {
             };
             e.bodies.len()
         ];
+        let material = self.material_fraction();
         let mu_at = |id: usize| match &self.two_phase {
             Some(tp) => {
-                let c = tp.vof.c[id].clamp(0.0, 1.0);
+                let c = material[id].clamp(0.0, 1.0);
                 c * tp.liquid.mu + (1.0 - c) * tp.gas.mu
             }
             None => self.fluid.mu,

@@ -193,6 +193,7 @@ impl Solver {
         // pressures at 32 cells per column; the symmetric one converges (slower on
         // smooth problems, so it is not the single-phase default).
         self.control.symmetric_multigrid = true;
+        self.refresh_wetting();
         self.update_properties();
     }
 
@@ -281,6 +282,9 @@ impl Solver {
         self.reset_inside_faces(&mut v);
         self.vel = v;
         self.apply_normal_bc();
+        // a two-phase run: split the cut cells' fractions, ghost liquid in the solids
+        self.refresh_wetting();
+        self.update_properties();
     }
 
     /// Surface tension coefficient of a two-phase run.
@@ -290,14 +294,44 @@ impl Solver {
         }
     }
 
+    /// The liquid fraction of each cell's fluid part, which sets its density and
+    /// viscosity: c itself without bodies; next to them (c - solid part) / cs, so
+    /// that the ghost liquid of the solid parts ([`crate::wetting`]) never weighs
+    /// anything (fully solid cells keep c). Empty for a single-phase run.
+    pub fn material_fraction(&self) -> Vec<f64> {
+        let Some(tp) = &self.two_phase else {
+            return Vec::new();
+        };
+        match &self.embedded {
+            Some(e) if tp.vof.solid_part.len() == tp.vof.c.len() => tp
+                .vof
+                .c
+                .iter()
+                .zip(&tp.vof.solid_part)
+                .zip(&e.fractions.cell)
+                .map(|((c, sp), cs)| {
+                    if *cs > 1e-12 {
+                        ((c - sp) / cs).clamp(0.0, 1.0)
+                    } else {
+                        *c
+                    }
+                })
+                .collect(),
+            _ => tp.vof.c.clone(),
+        }
+    }
+
     /// Face density and viscosity from the volume fraction: the arithmetic mean of
     /// the two cells' rho = c rho_l + (1 - c) rho_g (paper Eq. 4), the inner cell on
     /// boundary faces. (The two-phase step rebuilds the pressure solver from them.)
     fn update_properties(&mut self) {
-        let Some(tp) = &self.two_phase else { return };
+        if self.two_phase.is_none() {
+            return;
+        }
         let g = self.grid;
         let n = self.n();
-        let c = &tp.vof.c;
+        let c = &self.material_fraction();
+        let Some(tp) = &self.two_phase else { return };
         let mix = |a: f64, l: f64, gas: f64| {
             let a = a.clamp(0.0, 1.0);
             a * l + (1.0 - a) * gas

@@ -470,7 +470,8 @@ impl Solver {
     pub(crate) fn step_two_phase(&mut self, dt: f64) -> Result<(), FlowError> {
         let tp = self.two_phase.as_ref().expect("two-phase state");
         let c = tp.vof.c.clone();
-        let mu: Vec<f64> = c
+        let mu: Vec<f64> = self
+            .material_fraction()
             .iter()
             .map(|&x| {
                 let x = x.clamp(0.0, 1.0);

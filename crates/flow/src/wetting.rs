@@ -97,8 +97,8 @@ fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
 
 /// Refreshes the solid parts of the cells in the bodies' wetting band for their
 /// contact angles `e.contact_angle` (see the module documentation). The first call
-/// splits each cut cell's fraction c into a fluid part cs c and a solid part
-/// (1 - cs) c.
+/// (from `Solver::set_embedded` or `set_two_phase`, whichever comes second) splits
+/// each cut cell's fraction c into a fluid part cs c and a solid part (1 - cs) c.
 pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
     let band = &e.wetting;
     let theta = &e.contact_angle;
@@ -213,6 +213,33 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
 /// Multilinear interpolation of the fractions `c` at x (ghosts beyond the domain).
 fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
     let d = if grid.is_2d() { 2 } else { 3 };
+    if std::env::var_os("QUAD").is_some() {
+        let mut ic = [0isize; 3];
+        let mut w = [[0.0; 3]; 3];
+        for a in 0..3 {
+            if a >= d {
+                w[a] = [0.0, 1.0, 0.0];
+                continue;
+            }
+            let q = (x[a] - grid.origin[a]) / grid.h - 0.5;
+            ic[a] = q.round() as isize;
+            let t = q - ic[a] as f64;
+            w[a] = [0.5 * t * (t - 1.0), 1.0 - t * t, 0.5 * t * (t + 1.0)];
+        }
+        let mut v = 0.0;
+        for (k, wk) in w[2].iter().enumerate() {
+            for (j, wj) in w[1].iter().enumerate() {
+                for (i, wi) in w[0].iter().enumerate() {
+                    let wt = wi * wj * wk;
+                    if wt != 0.0 {
+                        let q = [ic[0] + i as isize - 1, ic[1] + j as isize - 1, ic[2] + k as isize - 1];
+                        v += wt * vof.at(c, q);
+                    }
+                }
+            }
+        }
+        return v.clamp(0.0, 1.0);
+    }
     let mut i0 = [0isize; 3];
     let mut w = [0.0; 3];
     for a in 0..d {

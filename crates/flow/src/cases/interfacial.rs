@@ -408,16 +408,14 @@ pub fn sessile_drop_embedded(
     );
     s.set_body_contact_angle(0, theta)?;
     let mut steps = 0;
-    let mut vol0 = None;
+    // (set_embedded has split the cut cells' fractions into fluid and solid parts)
+    let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     while s.t < t_end * (1.0 - 1e-12) {
         let dt = s.stable_dt().min(t_end - s.t);
         s.step(dt)?;
-        // the first step splits the cut cells' fractions into fluid and solid parts
-        vol0.get_or_insert_with(|| s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume()));
         steps += 1;
     }
     let tp = s.two_phase.as_ref().expect("two-phase");
-    let vol0 = vol0.unwrap_or(0.0);
     let vol = tp.vof.volume();
     let area = 2.0 * vol;
     let liquid = |id: usize| tp.vof.c[id] - tp.vof.solid_part.get(id).copied().unwrap_or(0.0);
