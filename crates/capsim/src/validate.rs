@@ -505,22 +505,25 @@ fn contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
     Ok(())
 }
 
-/// Drop on an embedded wall (flat off the grid lines, or a disc) with a contact angle.
+/// Drop on an embedded wall (flat off the grid lines, or a disc) with a contact angle,
+/// from two starts (30 degrees below and above the angle).
 fn embedded_contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
     use flow::cases::interfacial::{sessile_drop_embedded, EmbeddedWall};
     let _ = writeln!(
         s,
         "### `embedded-contact-angle`: 2-D drop relaxing on an embedded wall with a contact angle\n\n\
          The `contact-angle` set-up with the wall an embedded body: the plane y = 0.137 (4.38 cells up at 32 \
-         cells per unit, so the wall row is cut) or a disc of radius 0.4 centred on the axis (12.8 cells in \
-         radius at 32). Initial drop: the disc of radius 0.3 (flat) or 0.25 (disc wall) centred on the wall's top \
-         point, minus the solid; implicit viscosity. The angle acts through the ghost liquid of the cells' \
-         solid parts (`flow::wetting`: the fraction at the mirror point across the surface, shifted along it by \
-         2 |phi| cot(theta)). Reference: the equilibrium circular arc of the same liquid area meeting the wall \
-         at theta (for the disc: d^2 = R^2 + r^2 - 2 R r cos(theta), area pi r^2 - lens); compared is the liquid \
-         thickness over the axis column with the arc's exact column mean, and the angle whose arc has the \
-         measured thickness.\n\n\
-         | wall | theta [deg] | cells per R0 | t | steps | thickness error | apparent angle [deg] | max abs(u) | volume drift |\n|---|---|---|---|---|---|---|---|---|"
+         cells per unit, so the wall row is cut) or a disc of radius R = 0.4 centred on the axis (12.8 cells in \
+         radius at 32); implicit viscosity. The angle acts through the ghost liquid of the cells' solid parts \
+         (`flow::wetting`: the fraction at the mirror point across the surface, shifted along it by \
+         2 |phi| cot(theta)). Each angle is run from two starts, a circular drop meeting the wall 30 degrees \
+         below and 30 degrees above theta (within 15-165), of the liquid area of a half disc of radius 0.3 \
+         (flat) or of the disc of radius R0 = 0.25 centred on the disc's top: the contact line is numerically \
+         pinned next to a no-slip wall, and the two ends bracket it. Reference: the equilibrium circular arc \
+         of the run's liquid area meeting the wall at theta (on the disc: centres d apart with \
+         d^2 = R^2 + r^2 - 2 R r cos(theta), area pi r^2 - lens); measured: the liquid thickness over the axis \
+         column, turned into the angle whose arc has that thickness.\n\n\
+         | wall | theta [deg] | cells per R0 | t | apparent angle, from below | from above | mean - theta | largest thickness error | max abs(u) | volume drift |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     let runs: &[(EmbeddedWall, f64, usize, f64)] = if quick {
         &[(EmbeddedWall::Flat, 120.0, 32, 1.0)]
@@ -536,32 +539,40 @@ fn embedded_contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
             (EmbeddedWall::Circle, 60.0, 32, 3.0),
             (EmbeddedWall::Circle, 90.0, 32, 3.0),
             (EmbeddedWall::Circle, 120.0, 32, 3.0),
-            (EmbeddedWall::Circle, 60.0, 64, 3.0),
-            (EmbeddedWall::Circle, 120.0, 64, 3.0),
+            (EmbeddedWall::Circle, 90.0, 64, 3.0),
         ]
     };
     let mut worst: f64 = 0.0;
     for &(wall, theta, n, t) in runs {
-        let r = sessile_drop_embedded(theta, wall, n, t)?;
+        let lo = sessile_drop_embedded(theta, (theta - 30.0).max(15.0), wall, n, t)?;
+        let hi = sessile_drop_embedded(theta, (theta + 30.0).min(165.0), wall, n, t)?;
         let name = match wall {
             EmbeddedWall::Flat => "flat",
             EmbeddedWall::Circle => "disc",
         };
+        let drift = lo.volume_drift.abs().max(hi.volume_drift.abs());
+        let thick = if lo.height_error.abs() > hi.height_error.abs() {
+            lo.height_error
+        } else {
+            hi.height_error
+        };
         let _ = writeln!(
             s,
-            "| {name} | {theta} | {:.1} | {t} | {} | {:+.2} % | {:.2} | {:.1e} | {:.1e} |",
-            r.cells_per_radius,
-            r.steps,
-            100.0 * r.height_error,
-            r.apparent_angle,
-            r.u_max,
-            r.volume_drift
+            "| {name} | {theta} | {:.1} | {t} | {:.2} | {:.2} | {:+.2} | {:+.2} % | {:.1e} | {:.1e} |",
+            lo.cells_per_radius,
+            lo.apparent_angle,
+            hi.apparent_angle,
+            0.5 * (lo.apparent_angle + hi.apparent_angle) - theta,
+            100.0 * thick,
+            lo.u_max.max(hi.u_max),
+            drift
         );
-        worst = worst.max(r.volume_drift.abs());
+        worst = worst.max(drift);
     }
     let _ = writeln!(
         s,
-        "\nLargest liquid-volume drift over these runs: {worst:.1e} (target 1e-10).\n"
+        "\nLargest liquid-volume drift over these runs: {worst:.1e} (target 1e-10: {}).\n",
+        if worst <= 1e-10 { "met" } else { "NOT MET" }
     );
     Ok(())
 }

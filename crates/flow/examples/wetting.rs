@@ -1,5 +1,5 @@
 //! Drop on an embedded wall with a contact angle:
-//! `cargo run --release -p flow --example wetting THETA flat|circle N T_END`
+//! `cargo run --release -p flow --example wetting THETA flat|circle N T_END [THETA0]`
 use flow::cases::interfacial::{sessile_drop_embedded, EmbeddedWall};
 
 fn main() {
@@ -15,10 +15,11 @@ fn main() {
     };
     let n: usize = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(32);
     let t_end: f64 = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(3.0);
+    let theta0: f64 = a.get(5).and_then(|s| s.parse().ok()).unwrap_or(90.0);
     let t = std::time::Instant::now();
-    match sessile_drop_embedded(theta, wall, n, t_end) {
+    match sessile_drop_embedded(theta, theta0, wall, n, t_end) {
         Ok(r) => println!(
-            "theta={theta} wall={wall:?} cells/R0={:.1} height {:+.2}% apparent angle {:.2} u_max={:.1e} drift={:.1e} steps={} wall-clock={:.1}s",
+            "theta={theta} from {theta0} wall={wall:?} cells/R0={:.1} height {:+.2}% apparent angle {:.2} u_max={:.1e} drift={:.1e} steps={} wall-clock={:.1}s",
             r.cells_per_radius,
             100.0 * r.height_error,
             r.apparent_angle,

@@ -213,33 +213,6 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
 /// Multilinear interpolation of the fractions `c` at x (ghosts beyond the domain).
 fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
     let d = if grid.is_2d() { 2 } else { 3 };
-    if std::env::var_os("QUAD").is_some() {
-        let mut ic = [0isize; 3];
-        let mut w = [[0.0; 3]; 3];
-        for a in 0..3 {
-            if a >= d {
-                w[a] = [0.0, 1.0, 0.0];
-                continue;
-            }
-            let q = (x[a] - grid.origin[a]) / grid.h - 0.5;
-            ic[a] = q.round() as isize;
-            let t = q - ic[a] as f64;
-            w[a] = [0.5 * t * (t - 1.0), 1.0 - t * t, 0.5 * t * (t + 1.0)];
-        }
-        let mut v = 0.0;
-        for (k, wk) in w[2].iter().enumerate() {
-            for (j, wj) in w[1].iter().enumerate() {
-                for (i, wi) in w[0].iter().enumerate() {
-                    let wt = wi * wj * wk;
-                    if wt != 0.0 {
-                        let q = [ic[0] + i as isize - 1, ic[1] + j as isize - 1, ic[2] + k as isize - 1];
-                        v += wt * vof.at(c, q);
-                    }
-                }
-            }
-        }
-        return v.clamp(0.0, 1.0);
-    }
     let mut i0 = [0isize; 3];
     let mut w = [0.0; 3];
     for a in 0..d {
@@ -276,14 +249,14 @@ mod tests {
     fn ninety_degrees_on_a_cut_wall_keeps_the_half_disc() {
         // the wall row is cut 0.38 h up; a plane through the contact point (first
         // order) spread this drop to 88.4 degrees by t = 0.5
-        let r = sessile_drop_embedded(90.0, EmbeddedWall::Flat, 32, 0.5).unwrap();
+        let r = sessile_drop_embedded(90.0, 90.0, EmbeddedWall::Flat, 32, 0.5).unwrap();
         assert!((r.apparent_angle - 90.0).abs() < 1.0, "{r:?}");
         assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
     }
 
     #[test]
     fn the_angle_sets_the_equilibrium_cap() {
-        let r = sessile_drop_embedded(120.0, EmbeddedWall::Flat, 32, 3.0).unwrap();
+        let r = sessile_drop_embedded(120.0, 90.0, EmbeddedWall::Flat, 32, 3.0).unwrap();
         assert!((r.apparent_angle - 120.0).abs() < 1.0, "{r:?}");
         assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
     }

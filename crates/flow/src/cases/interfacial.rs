@@ -260,6 +260,8 @@ pub enum EmbeddedWall {
 pub struct EmbeddedSessileDrop {
     /// Contact angle set on the body [degrees].
     pub theta: f64,
+    /// Contact angle of the starting drop [degrees].
+    pub theta0: f64,
     /// The wall.
     pub wall: EmbeddedWall,
     /// Cells per radius of the initial disc.
@@ -342,27 +344,36 @@ fn cap_column_mean(wall: EmbeddedWall, area: f64, theta: f64, h: f64) -> f64 {
 
 /// A 2-D drop relaxing on an embedded wall with contact angle `theta` [degrees] until
 /// it is the equilibrium cap of its area (the set-up of [`sessile_drop`], the wall now
-/// an embedded body: a plane off the grid lines or a disc). Initial drop: the disc of
-/// radius 0.3 (flat) or 0.25 (circle) centred on the wall's top point, minus the
-/// solid; half of it with a symmetry plane through the axis; sigma = 1, rho = 1 and
+/// an embedded body: a plane off the grid lines or a disc). Initial drop: the disc
+/// centred on the axis that meets the wall at `theta0` [degrees], minus the solid,
+/// with the liquid area of a half disc of radius 0.3 (flat) or of the disc of radius
+/// 0.25 centred on the wall's top (circle); starting below and above theta brackets
+/// the numerical pinning of the contact line; half of it with a symmetry plane through
+/// the axis; sigma = 1, rho = 1 and
 /// mu = 0.05 in both fluids, implicit viscosity, no slip on the body; `n` cells per
 /// unit, run to `t_end`. The liquid thickness over the column next to the axis is
 /// compared with the exact column mean of the cap whose area is the liquid area the
 /// run carries, and turned into the apparent contact angle.
 pub fn sessile_drop_embedded(
     theta: f64,
+    theta0: f64,
     wall: EmbeddedWall,
     n: usize,
     t_end: f64,
 ) -> Result<EmbeddedSessileDrop, FlowError> {
     use crate::embedded::Body;
     use crate::shapes::Shape;
-    if !(theta > 0.0 && theta < 180.0) {
-        return Err(FlowError::Invalid {
-            what: "contact angle [degrees]",
-            value: theta,
-            allowed: "between 0 and 180, exclusive",
-        });
+    for (what, v) in [
+        ("contact angle [degrees]", theta),
+        ("starting contact angle [degrees]", theta0),
+    ] {
+        if !(v > 0.0 && v < 180.0) {
+            return Err(FlowError::Invalid {
+                what,
+                value: v,
+                allowed: "between 0 and 180, exclusive",
+            });
+        }
     }
     let h = 1.0 / n as f64;
     let grid = Grid::new_2d(n, n, h);
@@ -397,7 +408,30 @@ pub fn sessile_drop_embedded(
     let mut s = Solver::new(grid, bc, fluid);
     s.control.implicit_viscosity = true;
     s.control.poisson_tol = 1e-11;
-    s.set_two_phase(Vof::fill_ball(&grid, [0.0, top, 0.0], r0), fluid, fluid);
+    // the start: the disc meeting the wall at theta0 whose part outside the solid has
+    // the area of the half disc of radius r0 (flat) or of the disc of radius r0
+    // centred on the wall's top (circle)
+    let th0 = theta0.to_radians();
+    let big = 0.4;
+    let d0 = |r: f64| (big * big + r * r - 2.0 * big * r * th0.cos()).sqrt();
+    let (centre, radius) = match wall {
+        EmbeddedWall::Flat => {
+            let a0 = 0.5 * std::f64::consts::PI * r0 * r0;
+            let r = (a0 / (th0 - th0.sin() * th0.cos())).sqrt();
+            (top - r * th0.cos(), r)
+        }
+        EmbeddedWall::Circle => {
+            let pi = std::f64::consts::PI;
+            let a0 = pi * r0 * r0 - lens_area(big, r0, big);
+            let r = bisect(|r| pi * r * r - lens_area(big, r, d0(r)) - a0, 1e-4, 10.0);
+            (top - big + d0(r), r)
+        }
+    };
+    s.set_two_phase(
+        Vof::fill_ball(&grid, [0.0, centre, 0.0], radius),
+        fluid,
+        fluid,
+    );
     s.set_surface_tension(1.0);
     s.set_embedded(
         vec![Body {
@@ -435,6 +469,7 @@ pub fn sessile_drop_embedded(
         .fold(0.0f64, |m, v| m.max(v.abs()));
     Ok(EmbeddedSessileDrop {
         theta,
+        theta0,
         wall,
         cells_per_radius: r0 / h,
         height_error: height / exact - 1.0,
