@@ -302,7 +302,7 @@ fn bodies_section(s: &mut String, quick: bool) -> Result<()> {
     let runs: &[(usize, usize)] = if quick {
         &[(2, 32), (2, 64)]
     } else {
-        &[(2, 32), (2, 64), (2, 128), (3, 32)]
+        &[(2, 32), (2, 64), (2, 128), (3, 32), (3, 64)]
     };
     let mut prev: Option<f64> = None;
     let mut orders = Vec::new();

@@ -136,7 +136,9 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
     // Per interfacial near-wall cell, computed once: the unit tangent t along the wall
     // (the part of its Youngs normal, out of the liquid, tangent to the wall) and the
     // body of that wall.
-    let mut tangents: Vec<Option<Option<([f64; 3], usize)>>> = vec![None; grid.cells()];
+    // None: not computed yet; Some(None): no contact line in that cell
+    type Tangent = Option<([f64; 3], usize)>;
+    let mut tangents: Vec<Option<Tangent>> = vec![None; grid.cells()];
     let mut tangent_of = |id: usize| -> Option<([f64; 3], usize)> {
         if let Some(p) = tangents[id] {
             return p;
