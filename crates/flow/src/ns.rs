@@ -1053,16 +1053,19 @@ impl Solver {
         });
     }
 
-    /// Stable time step for the current velocity.
-    pub fn stable_dt(&self) -> f64 {
-        let umax = self
-            .vel
+    /// Largest |u| over every face velocity component.
+    pub fn max_face_speed(&self) -> f64 {
+        self.vel
             .x
             .iter()
             .chain(&self.vel.y)
             .chain(&self.vel.z)
             .fold(0.0f64, |m, v| m.max(v.abs()))
-            .max(1e-300);
+    }
+
+    /// Stable time step for the current velocity.
+    pub fn stable_dt(&self) -> f64 {
+        let umax = self.max_face_speed().max(1e-300);
         let h = self.grid.h;
         let nu = self
             .face_mu

@@ -217,23 +217,12 @@ pub fn sessile_drop(theta: f64, n: usize, t_end: f64) -> Result<SessileDrop, Flo
     let r = (area / (th - th.sin() * th.cos())).sqrt();
     let yc = -r * th.cos();
     // exact cell means by the midpoint rule on 2000 sub-intervals
-    let mean = |f: &dyn Fn(f64) -> f64| -> f64 {
-        let m = 2000;
-        (0..m)
-            .map(|k| f((k as f64 + 0.5) * h / m as f64))
-            .sum::<f64>()
-            / m as f64
-    };
+    let mean = |f: &dyn Fn(f64) -> f64| cell_mean(h, f);
     let height_exact = mean(&|x| (yc + (r * r - x * x).max(0.0).sqrt()).max(0.0));
     let width_exact = mean(&|y| (r * r - (y - yc).powi(2)).max(0.0).sqrt());
     let height = h * (0..n).map(|j| c[grid.c(0, j, 0)]).sum::<f64>();
     let width = h * (0..n).map(|i| c[grid.c(i, 0, 0)]).sum::<f64>();
-    let u_max = s
-        .vel
-        .x
-        .iter()
-        .chain(&s.vel.y)
-        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let u_max = s.max_face_speed();
     Ok(SessileDrop {
         theta,
         cells_per_radius: r0 / h,
@@ -243,6 +232,16 @@ pub fn sessile_drop(theta: f64, n: usize, t_end: f64) -> Result<SessileDrop, Flo
         volume_drift: (tp.vof.volume() - vol0) / vol0,
         steps,
     })
+}
+
+/// Mean of f over [0, h] by the midpoint rule on 2000 sub-intervals (the exact cell
+/// means the sessile drops are compared with).
+fn cell_mean(h: f64, f: &dyn Fn(f64) -> f64) -> f64 {
+    let m = 2000;
+    (0..m)
+        .map(|k| f((k as f64 + 0.5) * h / m as f64))
+        .sum::<f64>()
+        / m as f64
 }
 
 /// The embedded wall of [`sessile_drop_embedded`].
@@ -315,13 +314,7 @@ fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 /// pi r^2 - lens(R, r, d) = A.
 fn cap_column_mean(wall: EmbeddedWall, area: f64, theta: f64, h: f64) -> f64 {
     use std::f64::consts::PI;
-    let mean = |f: &dyn Fn(f64) -> f64| -> f64 {
-        let m = 2000;
-        (0..m)
-            .map(|k| f((k as f64 + 0.5) * h / m as f64))
-            .sum::<f64>()
-            / m as f64
-    };
+    let mean = |f: &dyn Fn(f64) -> f64| cell_mean(h, f);
     match wall {
         EmbeddedWall::Flat => {
             let r = (area / (theta - theta.sin() * theta.cos())).sqrt();
@@ -461,12 +454,7 @@ pub fn sessile_drop_embedded(
         1e-3,
         std::f64::consts::PI - 1e-3,
     );
-    let u_max = s
-        .vel
-        .x
-        .iter()
-        .chain(&s.vel.y)
-        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let u_max = s.max_face_speed();
     Ok(EmbeddedSessileDrop {
         theta,
         theta0,
