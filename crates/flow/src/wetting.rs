@@ -27,9 +27,18 @@
 //! to 88 degrees.) At 90 degrees on a grid-aligned wall this is the mirror of the
 //! domain walls ([`crate::tension`]).
 //!
+//! Small cut cells (fluid fraction below [`SMALL`]) need one more step: the faces
+//! along the wall mostly have their centres inside the body and carry no flux, so the
+//! liquid in the cell's fluid part would stay where it started and pin the contact
+//! line there (a 60 degree drop started at 90 stayed near 85 degrees with a wall row
+//! cut to 0.23). Their fluid part takes the fraction of the neighbour along the normal
+//! continued down to its height at the angle, and that neighbour gives or takes the
+//! liquid this moves (clamped to what it holds).
+//!
 //! The solid parts are kept in [`crate::vof::Vof::solid_part`] (as fractions of the
-//! whole cell) and left out of [`crate::vof::Vof::volume`], so the refresh moves no
-//! liquid: the liquid volume stays conserved to round-off.
+//! whole cell) and left out of [`crate::vof::Vof::volume`]; the small-cell exchange
+//! moves liquid between neighbours only, so the liquid volume stays conserved to
+//! round-off.
 
 use crate::embedded::Embedded;
 use crate::grid::Grid;
@@ -52,7 +61,13 @@ pub struct WettingBand {
     cells: Vec<(usize, f64, usize, f64)>,
     /// Per cell: fluid fraction >= 1/2 and centre within [`NEAR_WALL`] h of a surface.
     near_wall: Vec<bool>,
+    /// Small cut cells (fluid fraction below [`SMALL`]) and the face neighbour, most
+    /// nearly along the surface normal and at least half fluid, they merge with.
+    merge: Vec<(usize, usize)>,
 }
+
+/// Cut cells with less fluid than this share their liquid with a neighbour.
+pub const SMALL: f64 = 0.5;
 
 impl WettingBand {
     /// The layer of `e` on `grid`.
@@ -74,7 +89,47 @@ impl WettingBand {
                 }
             }
         }
-        Self { cells, near_wall }
+        // small cut cells: merge with the face neighbour most nearly along the normal
+        let dims = if grid.is_2d() { 2 } else { 3 };
+        let n = [grid.nx, grid.ny, grid.nz];
+        let mut merge = Vec::new();
+        for &(id, cs, b, _) in &cells {
+            if cs <= 0.0 || cs >= SMALL {
+                continue;
+            }
+            let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
+            let Some(ns) = unit(
+                e.bodies[b]
+                    .shape
+                    .gradient(centre(grid, idx), grid.is_2d(), h),
+            ) else {
+                continue;
+            };
+            let mut best: Option<(f64, usize)> = None;
+            for a in 0..dims {
+                for s in [-1isize, 1] {
+                    let q = idx[a] as isize + s;
+                    if q < 0 || q >= n[a] as isize {
+                        continue;
+                    }
+                    let mut j = idx;
+                    j[a] = q as usize;
+                    let nb = grid.c(j[0], j[1], j[2]);
+                    let w = s as f64 * ns[a];
+                    if e.fractions.cell[nb] >= SMALL && w > 0.0 && best.is_none_or(|(v, _)| w > v) {
+                        best = Some((w, nb));
+                    }
+                }
+            }
+            if let Some((_, nb)) = best {
+                merge.push((id, nb));
+            }
+        }
+        Self {
+            cells,
+            near_wall,
+            merge,
+        }
     }
 }
 
@@ -164,11 +219,8 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
         tangents[id] = Some(p);
         p
     };
-    let mut updates = Vec::with_capacity(band.cells.len());
-    for &(id, cs, b, lev) in &band.cells {
-        let ii = unflat(id);
-        let xx = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
-        // nearest interfacial near-wall cell
+    // the tangent and body of the nearest interfacial near-wall cell within RADIUS
+    let mut nearest_contact = |ii: [isize; 3]| -> Tangent {
         let mut best: Option<(f64, usize)> = None;
         let rz = if two_d { 0 } else { RADIUS };
         for dk in -rz..=rz {
@@ -187,6 +239,13 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
                 }
             }
         }
+        best.and_then(|(_, q)| tangent_of(q))
+    };
+    let mut updates = Vec::with_capacity(band.cells.len());
+    for &(id, cs, b, lev) in &band.cells {
+        let ii = unflat(id);
+        let xx = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
+        let contact = nearest_contact(ii);
         let Some(ns) = unit(e.bodies[b].shape.gradient(xx, two_d, h)) else {
             continue;
         };
@@ -198,7 +257,7 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
         for a in 0..d {
             xm[a] -= (lev + phi) * ns[a];
         }
-        if let Some((t, bi)) = best.and_then(|(_, q)| tangent_of(q)) {
+        if let Some((t, bi)) = contact {
             let cot = theta[bi].cos() / theta[bi].sin();
             for a in 0..d {
                 xm[a] -= 2.0 * phi.abs() * cot * t[a];
@@ -206,9 +265,56 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
         }
         updates.push((id, (1.0 - cs) * interpolate(grid, vof, &c0, xm)));
     }
+    // Small cut cells: their faces along the wall mostly lie inside the body and carry
+    // no flux, so their liquid would stay where it started and pin the contact line.
+    // Their fluid part takes the fraction of the neighbour row continued to the
+    // cell's height at the angle (the row sampled shifted by dy cot(theta) along the
+    // wall), and the neighbour takes up the liquid this adds or removes (clamped to
+    // [0, 1]; what does not fit stays): conservative.
+    let mut moves = Vec::with_capacity(band.merge.len());
+    for &(sm, nb) in &band.merge {
+        let (cs_s, cs_n) = (e.fractions.cell[sm], e.fractions.cell[nb]);
+        let (is, inb) = (unflat(sm), unflat(nb));
+        let xs = centre(grid, [is[0] as usize, is[1] as usize, is[2] as usize]);
+        let xn = centre(grid, [inb[0] as usize, inb[1] as usize, inb[2] as usize]);
+        let (_, b) = e.nearest(xs);
+        let Some(ns) = unit(e.bodies[b].shape.gradient(xs, two_d, h)) else {
+            continue;
+        };
+        // height of the fluid part's centroid and of the neighbour's centre above the wall
+        let ys = 0.5 * cs_s * h;
+        let yn = e.level(xn);
+        // the point of the neighbour row above the small cell's fluid part
+        let mut p = xs;
+        let lev_s = e.level(xs);
+        for a in 0..d {
+            p[a] += (yn - lev_s) * ns[a];
+        }
+        if let Some((t, bi)) = nearest_contact(is) {
+            let cot = theta[bi].cos() / theta[bi].sin();
+            for a in 0..d {
+                p[a] -= (yn - ys) * cot * t[a];
+            }
+        }
+        let target = interpolate(grid, vof, &c0, p);
+        let old = c0[sm] - vof.solid_part[sm];
+        // liquid (as a fraction of a cell) moved from the neighbour into the small cell
+        let want = cs_s * target - old;
+        let room = if want > 0.0 {
+            (c0[nb] - vof.solid_part[nb]).max(0.0)
+        } else {
+            (cs_n - (c0[nb] - vof.solid_part[nb])).max(0.0)
+        };
+        let dv = want.clamp(-room, room);
+        moves.push((sm, nb, dv));
+    }
     for (id, part) in updates {
         vof.c[id] += part - vof.solid_part[id];
         vof.solid_part[id] = part;
+    }
+    for (sm, nb, dv) in moves {
+        vof.c[sm] += dv;
+        vof.c[nb] -= dv;
     }
 }
 
