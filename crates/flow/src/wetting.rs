@@ -277,23 +277,24 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
         let (is, inb) = (unflat(sm), unflat(nb));
         let xs = centre(grid, [is[0] as usize, is[1] as usize, is[2] as usize]);
         let xn = centre(grid, [inb[0] as usize, inb[1] as usize, inb[2] as usize]);
-        let (_, b) = e.nearest(xs);
-        let Some(ns) = unit(e.bodies[b].shape.gradient(xs, two_d, h)) else {
-            continue;
-        };
         // height of the fluid part's centroid and of the neighbour's centre above the wall
         let ys = 0.5 * cs_s * h;
         let yn = e.level(xn);
-        // the point of the neighbour row above the small cell's fluid part
+        // the point of the neighbour's row (its coordinate along the axis joining
+        // the two cells) level with the small cell, so that the sample interpolates
+        // along the row only and never across an interface parallel to that row
         let mut p = xs;
-        let lev_s = e.level(xs);
         for a in 0..d {
-            p[a] += (yn - lev_s) * ns[a];
+            if inb[a] != is[a] {
+                p[a] = xn[a];
+            }
         }
         if let Some((t, bi)) = nearest_contact(is) {
             let cot = theta[bi].cos() / theta[bi].sin();
             for a in 0..d {
-                p[a] -= (yn - ys) * cot * t[a];
+                if inb[a] == is[a] {
+                    p[a] -= (yn - ys) * cot * t[a];
+                }
             }
         }
         let target = interpolate(grid, vof, &c0, p);
