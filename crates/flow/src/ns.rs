@@ -303,19 +303,12 @@ impl Solver {
             return Vec::new();
         };
         match &self.embedded {
-            Some(e) if tp.vof.solid_part.len() == tp.vof.c.len() => tp
-                .vof
-                .c
+            Some(e) if tp.vof.solid_part.len() == tp.vof.c.len() => e
+                .fractions
+                .cell
                 .iter()
-                .zip(&tp.vof.solid_part)
-                .zip(&e.fractions.cell)
-                .map(|((c, sp), cs)| {
-                    if *cs > 1e-12 {
-                        ((c - sp) / cs).clamp(0.0, 1.0)
-                    } else {
-                        *c
-                    }
-                })
+                .enumerate()
+                .map(|(i, &cs)| tp.vof.fluid_part_fraction(i, cs))
                 .collect(),
             _ => tp.vof.c.clone(),
         }

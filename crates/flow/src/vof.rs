@@ -153,6 +153,16 @@ impl Vof {
         })
     }
 
+    /// Liquid fraction of cell i's fluid part, given the cell's fluid fraction cs:
+    /// (c - solid part) / cs in [0, 1]; c itself where there is no solid part or no
+    /// fluid (cs ~ 0).
+    pub fn fluid_part_fraction(&self, i: usize, cs: f64) -> f64 {
+        match self.solid_part.get(i) {
+            Some(sp) if cs > 1e-12 => ((self.c[i] - sp) / cs).clamp(0.0, 1.0),
+            _ => self.c[i],
+        }
+    }
+
     /// Liquid volume sum(c - solid part) h^d (the solid parts' ghost liquid left out).
     pub fn volume(&self) -> f64 {
         let h = self.grid.h;

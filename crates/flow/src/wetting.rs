@@ -169,9 +169,10 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
             .collect();
     }
     let c0 = vof.c.clone();
+    // (vof.c equals c0 until the updates at the end)
     let fluid_part = |id: usize| -> Option<f64> {
         let cs = e.fractions.cell[id];
-        (cs >= 0.5).then(|| ((c0[id] - vof.solid_part[id]) / cs).clamp(0.0, 1.0))
+        (cs >= 0.5).then(|| vof.fluid_part_fraction(id, cs))
     };
     let n = [grid.nx as isize, grid.ny as isize, grid.nz as isize];
     let index = |p: [isize; 3]| -> Option<usize> {
