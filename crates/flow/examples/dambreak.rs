@@ -17,6 +17,13 @@ fn main() {
         d.volume_drift,
         t.elapsed().as_secs_f64()
     );
+    let it = &d.poisson_iterations;
+    println!(
+        "pressure solves: {}, mean iterations {:.2}, max {}",
+        it.len(),
+        it.iter().sum::<usize>() as f64 / it.len().max(1) as f64,
+        it.iter().max().unwrap_or(&0)
+    );
     let mm = flow::cases::martin_moyce();
     for &(tt, z) in mm.iter().filter(|p| p.0 <= 2.6) {
         let i = d

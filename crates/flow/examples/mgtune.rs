@@ -1,15 +1,19 @@
 //! Multigrid probe on the density-ratio-1000 problem (env SYM=1: symmetric V-cycle,
-//! CONST=1: constant prolongation, HIST=1: residual cut of every iteration):
-//! `cargo run --release -p flow --example mgtune N SWEEPS`
+//! CONST=1: constant prolongation, LINEAR=1: geometric linear prolongation, HIST=1: residual cut of every iteration):
+//! `cargo run --release -p flow --example mgtune N SWEEPS [RATIO]`
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(32);
     let sweeps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2);
-    let (mut mg, b) = flow::cases::density_ratio_poisson(n);
+    let ratio: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1000.0);
+    let (mut mg, b) = flow::cases::density_ratio_poisson_with(n, ratio);
     mg.sweeps = sweeps;
     mg.symmetric = std::env::var("SYM").is_ok();
     if std::env::var("CONST").is_ok() {
         mg.prolongation = flow::multigrid::Prolongation::Constant;
+    }
+    if std::env::var("LINEAR").is_ok() {
+        mg.prolongation = flow::multigrid::Prolongation::Linear;
     }
     let mut p = vec![0.0; b.len()];
     let t = std::time::Instant::now();

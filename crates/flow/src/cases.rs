@@ -318,12 +318,18 @@ pub fn implicit_viscous_decay_with(
 /// smooth right-hand side with zero mean removed by the solver. Returns the multigrid
 /// and the right-hand side.
 pub fn density_ratio_poisson(n: usize) -> (crate::multigrid::Multigrid, Vec<f64>) {
+    density_ratio_poisson_with(n, 1000.0)
+}
+
+/// As [`density_ratio_poisson`] with density `ratio` inside the sphere (1000: a heavy
+/// drop in a light gas; 1e-3: a light bubble in a heavy liquid).
+pub fn density_ratio_poisson_with(n: usize, ratio: f64) -> (crate::multigrid::Multigrid, Vec<f64>) {
     use crate::multigrid::{Level, Multigrid, Side};
     let h = 1.0 / n as f64;
     let rho = |x: [f64; 3]| {
         let r2 = (x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2) + (x[2] - 0.5).powi(2);
         if r2 < 0.0625 {
-            1000.0
+            ratio
         } else {
             1.0
         }

@@ -12,10 +12,20 @@
 //! or periodic.
 //!
 //! Multigrid: cell-centred coarsening by 2 in every direction with more than one cell
-//! (z stays 1 in 2-D); coarse face coefficients are the average of the fine face
-//! coefficients covering the coarse face (a series, harmonic, combination along the
-//! normal was tried and converges 3x slower at density ratio 1000); restriction by averaging the children;
-//! prolongation by cell-centred (bi/tri)linear interpolation; red-black Gauss-Seidel
+//! (z stays 1 in 2-D); a coarse face coefficient is the mean over the fine faces
+//! covering the coarse face of each one's series combination with its neighbours along
+//! the normal; restriction by averaging the children (or the transpose of the
+//! prolongation for the symmetric V-cycle); prolongation by operator-dependent
+//! interpolation, per direction linear in the resistance sum h / beta between the two
+//! coarse centres (see [`operator_weights`]; geometric (bi/tri)linear and constant
+//! interpolation remain as options). The operator-dependent weights halve the
+//! iterations of the dam-break pressure solves (density ratio 833, 2-D, 32 cells per
+//! column: 10.9 instead of 22.8 per solve) and of a light sphere in a dense fluid
+//! (64^3: 17 instead of 26). Galerkin coarse operators R A P (children's average as R,
+//! 27-point stencils) were tried: with these weights as P they have positive
+//! off-diagonal entries up to 1600 times the diagonal and Gauss-Seidel on them
+//! diverges; with linear P they converge slower than the rediscretised ones (4.0
+//! instead of 6.4 per iteration at 32^3, density ratio 1000). Red-black Gauss-Seidel
 //! smoothing, run in parallel over rows (a colour's cells are independent). A
 //! V-cycle is a good but not symmetric preconditioner, so the outer Krylov method is
 //! flexible CG (Polak-Ribiere beta), which tolerates it.
@@ -434,6 +444,105 @@ fn linear_weights(
     [(pick(ic), 0.75), (pick(other), 0.25)]
 }
 
+/// Operator-dependent prolongation weights of fine cell `idx` of level `f` along axis
+/// a: the two coarse cells of [`linear_weights`], weighted linearly in the discrete
+/// resistance sum h / beta over the fine faces between their centres instead of in
+/// distance (3/4, 1/4 for uniform beta). A coarse centre lies on the fine face between
+/// its two children: from the fine centre to its own coarse centre is half a link, to
+/// the other one and a half. Across a density jump the interpolated correction then
+/// keeps the flux continuous, as the fine solution does, instead of the value's slope
+/// (the idea of Alcouffe, Brandt, Dendy & Painter, SIAM J. Sci. Stat. Comput. 2, 1981,
+/// applied per direction to cell centres).
+fn operator_weights(
+    f: &Level,
+    a: usize,
+    idx: [usize; 3],
+    r: &[usize; 3],
+    nc: &[usize; 3],
+    per: &[bool; 3],
+) -> [(usize, f64); 2] {
+    let geo = linear_weights(a, idx[a], r, nc, per);
+    if r[a] == 1 || geo[0].0 == geo[1].0 {
+        return geo;
+    }
+    let n = f.n[a] as isize;
+    // resistance len / beta of face m on the line through idx (wrapped when periodic;
+    // the faces used lie inside the domain otherwise)
+    let res = |m: isize, len: f64| -> f64 {
+        let m = if per[a] { m.rem_euclid(n) } else { m };
+        let mut q = idx;
+        q[a] = m as usize;
+        let b = f.beta[a][fidx(&f.n, a, q[0], q[1], q[2])];
+        if b > 0.0 {
+            len / b
+        } else {
+            f64::INFINITY
+        }
+    };
+    let i = idx[a] as isize;
+    let ic = i / 2;
+    let near = res(2 * ic + 1, 0.5);
+    let far = if i % 2 == 0 {
+        res(2 * ic, 1.0) + res(2 * ic - 1, 0.5)
+    } else {
+        res(2 * ic + 2, 1.0) + res(2 * ic + 3, 0.5)
+    };
+    let w_near = match (near.is_finite(), far.is_finite()) {
+        (true, true) => far / (near + far),
+        // a closed face cuts the cell off from one side: all weight to the other
+        (true, false) => 1.0,
+        (false, true) => 0.0,
+        (false, false) => return geo,
+    };
+    [(geo[0].0, w_near), (geo[1].0, 1.0 - w_near)]
+}
+
+/// Interpolation weights of fine cell `idx` along axis a: [`linear_weights`]' coarse
+/// cells with the tabulated operator-dependent weights when `near` is given.
+#[inline]
+fn axis_weights(
+    near: Option<&[[f64; 3]]>,
+    n: &[usize; 3],
+    a: usize,
+    idx: [usize; 3],
+    r: &[usize; 3],
+    nc: &[usize; 3],
+    per: &[bool; 3],
+) -> [(usize, f64); 2] {
+    let geo = linear_weights(a, idx[a], r, nc, per);
+    match near {
+        Some(t) if r[a] == 2 && geo[0].0 != geo[1].0 => {
+            let w = t[cidx(n, idx[0], idx[1], idx[2])][a];
+            [(geo[0].0, w), (geo[1].0, 1.0 - w)]
+        }
+        _ => geo,
+    }
+}
+
+/// The own coarse cell's operator-dependent weight per axis for every cell of `f`.
+fn near_weights(f: &Level, c: &Level) -> Vec<[f64; 3]> {
+    let (n, nc) = (f.n, c.n);
+    let r = [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]];
+    let per = [
+        f.sides[0] == Side::Periodic,
+        f.sides[2] == Side::Periodic,
+        f.sides[4] == Side::Periodic,
+    ];
+    let mut out = vec![[1.0; 3]; f.cells()];
+    out.par_chunks_mut(n[0])
+        .with_min_len(min_rows(n[0]))
+        .enumerate()
+        .for_each(|(row, o)| {
+            let (j, k) = (row % n[1], row / n[1]);
+            for (i, w) in o.iter_mut().enumerate() {
+                for (a, wa) in w.iter_mut().enumerate() {
+                    *wa = operator_weights(f, a, [i, j, k], &r, &nc, &per)[0].1;
+                }
+            }
+        });
+    out
+}
+
 /// Statistics of one solve.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SolveStats {
@@ -462,6 +571,9 @@ pub enum Prolongation {
     Linear,
     /// Piecewise constant (injection into the children).
     Constant,
+    /// Operator-dependent: per direction, linear in the discrete resistance
+    /// sum h / beta between the coarse centres instead of in distance.
+    Operator,
 }
 
 /// Multigrid hierarchy and preconditioned CG.
@@ -475,6 +587,9 @@ pub struct Multigrid {
     pub prolongation: Prolongation,
     /// Use the transpose of the prolongation as restriction (symmetric V-cycle).
     pub symmetric: bool,
+    /// Operator-dependent weight of the own coarse cell along x, y, z for every cell
+    /// of every level but the coarsest (see [`operator_weights`]).
+    near: Vec<Vec<[f64; 3]>>,
     /// Whether the problem is singular (all Neumann/periodic, no diagonal): the
     /// solution is fixed to zero mean and b is projected onto the range.
     pub singular: bool,
@@ -507,11 +622,16 @@ impl Multigrid {
         while let Some(c) = levels.last().unwrap().coarsen() {
             levels.push(c);
         }
+        let near = levels
+            .windows(2)
+            .map(|w| near_weights(&w[0], &w[1]))
+            .collect();
         Self {
             levels,
+            near,
             sweeps: 2,
             singular,
-            prolongation: Prolongation::Linear,
+            prolongation: Prolongation::Operator,
             symmetric: false,
             inactive,
         }
@@ -520,7 +640,8 @@ impl Multigrid {
     /// Restriction of the residual: the average of the children, or, with
     /// `symmetric`, the scaled transpose of the linear prolongation, which with the
     /// reversed post-smoothing order makes the V-cycle a symmetric preconditioner.
-    fn restrict(&self, f: &Level, c: &Level, rf: &[f64], rc: &mut [f64]) {
+    fn restrict(&self, l: usize, rf: &[f64], rc: &mut [f64]) {
+        let (f, c) = (&self.levels[l], &self.levels[l + 1]);
         let (n, nc) = (f.n, c.n);
         let r = [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]];
         let vol = (r[0] * r[1] * r[2]) as f64;
@@ -551,12 +672,12 @@ impl Multigrid {
             f.sides[4] == Side::Periodic,
         ];
         rc.iter_mut().for_each(|x| *x = 0.0);
+        let near = (self.prolongation == Prolongation::Operator).then_some(&self.near[l][..]);
+        let w = |a: usize, idx: [usize; 3]| axis_weights(near, &n, a, idx, &r, &nc, &per);
         for k in 0..n[2] {
-            let wk = linear_weights(2, k, &r, &nc, &per);
             for j in 0..n[1] {
-                let wj = linear_weights(1, j, &r, &nc, &per);
                 for i in 0..n[0] {
-                    let wi = linear_weights(0, i, &r, &nc, &per);
+                    let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
                     let v = rf[cidx(&n, i, j, k)] / vol;
                     for &(ck, ak) in &wk {
                         if ak == 0.0 {
@@ -575,7 +696,9 @@ impl Multigrid {
 
     /// x_f += P e_c, cell-centred linear interpolation (weights 3/4, 1/4 per
     /// direction); at non-periodic boundaries the coarse value is extended constantly.
-    fn prolong_add(f: &Level, c: &Level, ec: &[f64], xf: &mut [f64], constant: bool) {
+    fn prolong_add(&self, l: usize, ec: &[f64], xf: &mut [f64]) {
+        let (f, c) = (&self.levels[l], &self.levels[l + 1]);
+        let mode = self.prolongation;
         let (n, nc) = (f.n, c.n);
         let r = [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]];
         let per = [
@@ -583,7 +706,7 @@ impl Multigrid {
             f.sides[2] == Side::Periodic,
             f.sides[4] == Side::Periodic,
         ];
-        if constant {
+        if mode == Prolongation::Constant {
             xf.par_chunks_mut(n[0])
                 .with_min_len(min_rows(n[0]))
                 .enumerate()
@@ -600,11 +723,10 @@ impl Multigrid {
             .enumerate()
             .for_each(|(row, out)| {
                 let (j, k) = (row % n[1], row / n[1]);
-                let axis = |a: usize, i: usize| linear_weights(a, i, &r, &nc, &per);
-                let wj = axis(1, j);
-                let wk = axis(2, k);
+                let near = (mode == Prolongation::Operator).then_some(&self.near[l][..]);
+                let w = |a: usize, idx: [usize; 3]| axis_weights(near, &n, a, idx, &r, &nc, &per);
                 for (i, o) in out.iter_mut().enumerate() {
-                    let wi = axis(0, i);
+                    let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
                     let mut s = 0.0;
                     for &(ck, ak) in &wk {
                         if ak == 0.0 {
@@ -639,10 +761,10 @@ impl Multigrid {
         lev.residual(x, b, &mut r);
         let c = &self.levels[l + 1];
         let mut rc = vec![0.0; c.cells()];
-        self.restrict(lev, c, &r, &mut rc);
+        self.restrict(l, &r, &mut rc);
         let mut ec = vec![0.0; c.cells()];
         self.vcycle(l + 1, &mut ec, &rc);
-        Self::prolong_add(lev, c, &ec, x, self.prolongation == Prolongation::Constant);
+        self.prolong_add(l, &ec, x);
         for s in 0..sweeps {
             lev.smooth(x, b, 1 - s % 2);
         }
