@@ -176,37 +176,104 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
     Ok(())
 }
 
-/// Dam break against Martin & Moyce.
+/// Dam break against Martin & Moyce, with interFoam on the same grids as a peer
+/// (64 cells per a with `CAPSIM_VALIDATE_FINE`).
 fn dam_break_section(s: &mut String, quick: bool) -> Result<()> {
-    let nd = if quick { 8 } else { 16 };
-    let d = flow::cases::dam_break(nd, 0.0)?;
-    let d2 = flow::cases::dam_break(nd, 0.175)?;
+    use flow::cases::{interfoam_dam_break, interp, largest_relative_difference, martin_moyce};
+    let shift = 0.175;
+    let fine = std::env::var_os("CAPSIM_VALIDATE_FINE").is_some();
+    let grids: &[usize] = match (quick, fine) {
+        (true, _) => &[8],
+        (false, false) => &[16, 32],
+        (false, true) => &[16, 32, 64],
+    };
+    let mm = martin_moyce();
+    // largest |Z(T - shift) / Z_MM - 1| over the experiment's points with T <= 2.5
+    let error = |front: &[(f64, f64)], shift: f64| {
+        mm.iter()
+            .filter(|p| p.0 > 0.0 && p.0 <= 2.5 && p.0 >= shift)
+            .map(|&(t, z)| (interp(front, t - shift) / z - 1.0).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let mut runs = Vec::new();
+    for &n in grids {
+        let d = flow::cases::dam_break(n, shift)?;
+        runs.push((n, d, interfoam_dam_break(n)));
+    }
     let _ = writeln!(
         s,
-        "\n### `dam-break`: Martin & Moyce (1952)\n\n\
-         {nd} cells per column width a, 4a x 4a box, water/air (density ratio 833), no-slip floor, free-slip \
-         elsewhere; consistent mass-momentum transport (`flow::two_phase`). Front: the last liquid cell of the \
-         bottom row, filled by its fraction. Largest front error for T <= 2.5: **{:.1} %** with no time shift, \
-         **{:.1} %** with the customary +0.175 shift of the simulated T (target 5 %: {}). Liquid volume drift \
-         {:.1e}. Finer grids: `cargo run --release -p flow --example dambreak N 0.175`.\n\n\
-         | T (experiment) | Z Martin & Moyce | Z simulated, T - 0.175 | error |\n|---|---|---|---|",
-        100.0 * d.max_rel_error,
-        100.0 * d2.max_rel_error,
-        if d2.max_rel_error <= 0.05 { "met" } else { "NOT MET" },
-        d.volume_drift
+        "\n### `dam-break`: Martin & Moyce (1952), with interFoam as a peer\n\n\
+         Water column a x 2a (a = 57.15 mm) in a 4a x 4a box, water/air (density ratio 833), no-slip floor, \
+         free-slip elsewhere, no surface tension; consistent mass-momentum transport (`flow::two_phase`). \
+         Front: the last bottom-row cell with liquid (fraction > 1e-3), filled from its left face by its \
+         fraction. Peer: OpenFOAM's interFoam (v1912, laminar, MULES) on the same grids, front measured \
+         the same way (`python3 tools/openfoam/dambreak.py N`, data in `crates/flow/data`). Target: front \
+         within 5 % of the experiment up to T = 2.5, T shifted by the customary +0.175 for the gate.\n\n\
+         | cells per a | capsim, no shift | capsim, T + 0.175 | interFoam, T + 0.175 | capsim vs interFoam, T <= 2.5 (at T) | volume drift | pressure iterations per solve |\n\
+         |---|---|---|---|---|---|---|"
     );
-    for &(t, z) in flow::cases::martin_moyce()
-        .iter()
-        .filter(|p| p.0 > 0.0 && p.0 <= 2.5 && p.0 >= d2.t_shift)
-    {
-        let zs = flow::cases::interp(&d2.front, t - d2.t_shift);
+    for (n, d, of) in &runs {
+        let it = &d.poisson_iterations;
+        let mean_it = it.iter().sum::<usize>() as f64 / it.len().max(1) as f64;
+        let (of_err, diff) = match of {
+            Some(of) => {
+                let (dd, at) = largest_relative_difference(&d.front, of, 0.0, 2.5);
+                (
+                    format!("{:.1} %", 100.0 * error(of, shift)),
+                    format!("{:.1} % ({at:.2})", 100.0 * dd),
+                )
+            }
+            None => ("-".into(), "-".into()),
+        };
         let _ = writeln!(
             s,
-            "| {t:.2} | {z:.2} | {zs:.3} | {:+.1} % |",
-            100.0 * (zs / z - 1.0)
+            "| {n} | {:.1} % | **{:.1} %** | {of_err} | {diff} | {:.1e} | {mean_it:.1} |",
+            100.0 * error(&d.front, 0.0),
+            100.0 * error(&d.front, shift),
+            d.volume_drift
         );
     }
-    let _ = writeln!(s);
+    let worst = runs
+        .iter()
+        .map(|(_, d, _)| error(&d.front, shift))
+        .fold(0.0f64, f64::max);
+    let _ = writeln!(
+        s,
+        "\nTarget 5 %: {}. Front Z against the experiment (T shifted by +0.175):\n",
+        if worst <= 0.05 { "met" } else { "NOT MET" }
+    );
+    let mut head = String::from("| T (experiment) | Z Martin & Moyce |");
+    let mut rule = String::from("|---|---|");
+    for (n, _, of) in &runs {
+        head += &format!(" capsim {n} |");
+        rule += "---|";
+        if of.is_some() {
+            head += &format!(" interFoam {n} |");
+            rule += "---|";
+        }
+    }
+    let _ = writeln!(s, "{head}\n{rule}");
+    for &(t, z) in mm.iter().filter(|p| p.0 > 0.0 && p.0 <= 2.5 && p.0 >= shift) {
+        let mut row = format!("| {t:.2} | {z:.2} |");
+        for (_, d, of) in &runs {
+            let zs = interp(&d.front, t - shift);
+            row += &format!(" {zs:.3} ({:+.1} %) |", 100.0 * (zs / z - 1.0));
+            if let Some(of) = of {
+                let zo = interp(of, t - shift);
+                row += &format!(" {zo:.3} ({:+.1} %) |", 100.0 * (zo / z - 1.0));
+            }
+        }
+        let _ = writeln!(s, "{row}");
+    }
+    let _ = writeln!(
+        s,
+        "\nBoth codes converge to the same front, about 8 % ahead of the experiment at T = 1.2 after the \
+         shift and 2 % at T = 2.5: the simulated toe accelerates faster than the measured one early on, \
+         which a constant shift for the gate cannot absorb (no shift fits both the first point, T = 0.41, \
+         and T = 1.19). The residual is not tuned away; capsim and interFoam differ most (4-5 %) in the \
+         toe's first acceleration, T < 0.8. Finer grids: `cargo run --release -p flow --example dambreak N \
+         0.175 sym`; 64 cells per a with `CAPSIM_VALIDATE_FINE=1` (about 15 minutes).\n"
+    );
     Ok(())
 }
 

@@ -1,4 +1,5 @@
-//! Dam break against Martin & Moyce: `cargo run --release -p flow --example dambreak N SHIFT`
+//! Dam break against Martin & Moyce: `cargo run --release -p flow --example dambreak N SHIFT [sym]`
+//! (env FRONT_CSV=1: print the whole front history as T,Z instead).
 fn main() {
     let n: usize = std::env::args()
         .nth(1)
@@ -24,6 +25,13 @@ fn main() {
         it.iter().sum::<usize>() as f64 / it.len().max(1) as f64,
         it.iter().max().unwrap_or(&0)
     );
+    if std::env::var("FRONT_CSV").is_ok() {
+        println!("T,Z");
+        for (t, z) in &d.front {
+            println!("{t:.5},{z:.5}");
+        }
+        return;
+    }
     let mm = flow::cases::martin_moyce();
     for &(tt, z) in mm.iter().filter(|p| p.0 <= 2.6) {
         let i = d
