@@ -253,7 +253,10 @@ fn dam_break_section(s: &mut String, quick: bool) -> Result<()> {
         }
     }
     let _ = writeln!(s, "{head}\n{rule}");
-    for &(t, z) in mm.iter().filter(|p| p.0 > 0.0 && p.0 <= 2.5 && p.0 >= shift) {
+    for &(t, z) in mm
+        .iter()
+        .filter(|p| p.0 > 0.0 && p.0 <= 2.5 && p.0 >= shift)
+    {
         let mut row = format!("| {t:.2} | {z:.2} |");
         for (_, d, of) in &runs {
             let zs = interp(&d.front, t - shift);
@@ -683,8 +686,13 @@ fn static_drop_section(s: &mut String, quick: bool) -> Result<()> {
     }
     let _ = writeln!(
         s,
-        "\nThe currents decay as the interface relaxes to the shape of uniform discrete curvature. The 3-D \
-         jump error at D/h = 12.8 (6.4 cells per radius) is the height functions' coarse-grid error.\n"
+        "\nThe currents decay as the interface relaxes to the shape of uniform discrete curvature. A face's \
+         curvature is the mean of its two cells' weighted by c (1 - c) (`flow::tension`): with equal weights, \
+         full, empty and barely clipped cells, whose height stencils sit off the interface with curvatures \
+         0.1-1 % off, drove a slow drift of liquid near the diagonals that held the 3-D currents at D/h = 25.6 \
+         at 1.0e-5 after t = D^2/mu (decaying as e^-2 per viscous time). In 3-D the equilibrium is not \
+         reached to round-off: at D/h = 12.8 the currents level off near 1e-7 and creep up slowly (1.1e-7 \
+         at t = 3 D^2/mu, `cargo run --release -p flow --example drop 3 16 120 3`).\n"
     );
     Ok(())
 }

@@ -416,6 +416,7 @@ pub fn interfoam_dam_break(cells_per_a: usize) -> Option<Profile> {
     let text = match cells_per_a {
         16 => include_str!("../data/interfoam_dambreak_16.csv"),
         32 => include_str!("../data/interfoam_dambreak_32.csv"),
+        64 => include_str!("../data/interfoam_dambreak_64.csv"),
         _ => return None,
     };
     Some(two_columns(text))

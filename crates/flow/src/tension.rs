@@ -25,7 +25,8 @@
 //!
 //! **Fall-backs**, in order: the other axes (by decreasing normal component); for a
 //! full or empty cell, none (its faces take the interfacial neighbour's curvature);
-//! the mean of the height-function curvatures of the neighbours in the 3^d block;
+//! the mean of the height-function curvatures of the neighbours in the 3^d block, or
+//! in the 5^d block when the 3^d one has none;
 //! the divergence of the normal of a (1-2-1)-smoothed fraction (first order, rare).
 //! Which one each cell used is counted in [`CurvatureStats`].
 //!
@@ -35,7 +36,14 @@
 //!
 //! the same discrete gradient as the pressure's, so a uniform curvature is balanced
 //! exactly by a pressure jump sigma kappa and the fluid stays at rest. kappa_f is the
-//! mean of the curvatures of the two cells where both have one, else the one that has.
+//! mean of the two cells' curvatures weighted by c (1 - c) where both have one (the
+//! plain mean if both are full or empty), else the one that has. The weight lets the
+//! cell that holds more of the interface speak for the face: a cell the interface
+//! barely clips (c ~ 1e-4), or a full or empty cell, has a height stencil that sits off
+//! the interface and a curvature 0.1-1 % off; averaged in with equal weight it drove a
+//! slow drift of liquid that kept the 3-D static drop's currents at 1e-5 after
+//! t = D^2 / mu (5e-7 with the weights, D/h = 25.6). Basilisk keeps curvatures in
+//! interfacial cells only, the limit of this weight.
 //!
 //! Boundary ghosts mirror the fraction (a 90 degree contact angle on walls and
 //! symmetry planes), wrap on periodic sides, or, on a wall with another contact
@@ -361,24 +369,30 @@ pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64
             has[id] = false;
             continue;
         }
+        // the mean over the 3^d block, or over the 5^d block if that has none
         let (mut sum, mut cnt) = (0.0, 0usize);
-        let zr: &[isize] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
-        for dz in zr {
-            for dy in -1isize..=1 {
-                for dx in -1isize..=1 {
-                    let q = [i[0] + dx, i[1] + dy, i[2] + dz];
-                    if q.iter()
-                        .zip([g.nx, g.ny, g.nz])
-                        .any(|(&x, m)| x < 0 || x >= m as isize)
-                    {
-                        continue;
-                    }
-                    let qi = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
-                    if hf[qi] {
-                        sum += kappa[qi];
-                        cnt += 1;
+        for r in 1isize..=2 {
+            let zr = if dim == 3 { -r..=r } else { 0..=0 };
+            for dz in zr {
+                for dy in -r..=r {
+                    for dx in -r..=r {
+                        let q = [i[0] + dx, i[1] + dy, i[2] + dz];
+                        if q.iter()
+                            .zip([g.nx, g.ny, g.nz])
+                            .any(|(&x, m)| x < 0 || x >= m as isize)
+                        {
+                            continue;
+                        }
+                        let qi = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
+                        if hf[qi] {
+                            sum += kappa[qi];
+                            cnt += 1;
+                        }
                     }
                 }
+            }
+            if cnt > 0 {
+                break;
             }
         }
         if cnt > 0 {
@@ -456,8 +470,21 @@ pub fn face_force(sigma: f64, h: f64, k: &Curvature, c: &[f64], lo: usize, hi: u
     if dc == 0.0 {
         return 0.0;
     }
+    // weight of a cell's curvature on its faces: c (1 - c), zero for full and empty
+    // cells, largest where the interface crosses the cell's middle
+    let w = |i: usize| {
+        let x = c[i].clamp(0.0, 1.0);
+        x * (1.0 - x)
+    };
     let kf = match (k.has[lo], k.has[hi]) {
-        (true, true) => 0.5 * (k.kappa[lo] + k.kappa[hi]),
+        (true, true) => {
+            let (wl, wh) = (w(lo), w(hi));
+            if wl + wh > 0.0 {
+                (wl * k.kappa[lo] + wh * k.kappa[hi]) / (wl + wh)
+            } else {
+                0.5 * (k.kappa[lo] + k.kappa[hi])
+            }
+        }
         (true, false) => k.kappa[lo],
         (false, true) => k.kappa[hi],
         (false, false) => 0.0,

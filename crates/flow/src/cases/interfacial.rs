@@ -704,8 +704,11 @@ mod tests {
 
     #[test]
     fn static_drop_3d_octant_small_stays_at_rest() {
-        let r = static_drop(3, 16, 120.0, 0.2).unwrap();
-        assert!(r.u_max_scaled < 1e-5, "{r:?}");
+        // The targets at the coarse end (D/h = 12.8) after one viscous time:
+        // currents at or below 1e-6 (7e-8 measured), Laplace jump within 1 % (0.9 %).
+        let r = static_drop(3, 16, 120.0, 1.0).unwrap();
+        assert!(r.u_max_scaled <= 1e-6, "{r:?}");
+        assert!(r.jump_rel_error.abs() < 0.01, "{r:?}");
         assert!(r.volume_drift.abs() < 1e-12);
     }
 }
