@@ -82,9 +82,9 @@ enum Command {
         #[arg(long)]
         quick: bool,
         /// Run one flow case only and write OUT/NAME.md (and its plot) instead of the
-        /// report: static-drop, contact-angle, rising-bubble, dam-break,
-        /// embedded-bodies (which includes confined-cylinder), confined-cylinder or
-        /// embedded-contact-angle.
+        /// report: multigrid, throughput, static-drop, contact-angle, rising-bubble,
+        /// dam-break, embedded-bodies (which includes confined-cylinder),
+        /// confined-cylinder or embedded-contact-angle.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },

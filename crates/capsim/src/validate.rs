@@ -84,28 +84,7 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
             },
         ],
     )?;
-    let _ = writeln!(s, "### `multigrid-density-ratio`: projection Poisson problem, dense sphere (rho 1000) in rho 1, Neumann walls\n");
-    let _ = writeln!(s, "| cells | PCG iterations to 1e-10 | mean residual cut per iteration | last-5 cut |\n|---|---|---|---|");
-    let sizes: &[usize] = if quick { &[16, 32] } else { &[32, 64, 128] };
-    let (mut worst_cut, mut its) = (f64::INFINITY, Vec::new());
-    for &n in sizes {
-        let (mg, b) = flow::cases::density_ratio_poisson(n);
-        let mut p = vec![0.0; b.len()];
-        let st = mg.solve(&mut p, &b, 1e-10, 100)?;
-        let m = st.history.len();
-        let mean = (st.history[0] / st.history[m - 1]).powf(1.0 / st.iterations as f64);
-        let tail = (st.history[m.saturating_sub(6)] / st.history[m - 1]).powf(1.0 / 5.0);
-        let _ = writeln!(s, "| {n}^3 | {} | {mean:.1} | {tail:.1} |", st.iterations);
-        worst_cut = worst_cut.min(mean);
-        its.push(st.iterations);
-    }
-    let _ = writeln!(
-        s,
-        "\nIterations {} from the coarsest to the finest grid; the smallest mean cut per V-cycle is {worst_cut:.1} \
-         (target 10: {}).\n",
-        its.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" / "),
-        if worst_cut >= 10.0 { "met" } else { "NOT MET" }
-    );
+    multigrid_section(s, quick)?;
     let _ = writeln!(s, "### `vof-single-vortex`: PLIC + Weymouth-Yue advection, reversed single vortex (Rider & Kothe 1998), T = 2\n");
     let _ = writeln!(s, "| cells | L1 shape error | relative volume drift | max excursion outside [0, 1] |\n|---|---|---|---|");
     let vs: &[usize] = if quick { &[32] } else { &[32, 64, 128] };
@@ -119,8 +98,82 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
     bubble_section(s, figs, quick)?;
     bodies_section(s, quick)?;
     embedded_contact_angle_section(s, quick)?;
-    let _ =
-        writeln!(
+    throughput_section(s, quick)?;
+    Ok(())
+}
+
+/// The projection's Poisson problem at a density ratio of 1000 (a dense sphere in a
+/// light fluid, and the reverse), both V-cycles, both prolongations.
+fn multigrid_section(s: &mut String, quick: bool) -> Result<()> {
+    use flow::multigrid::Prolongation;
+    let _ = writeln!(
+        s,
+        "### `multigrid-density-ratio`: projection Poisson problem, sphere of radius 1/4 at a density ratio \
+         of 1000, Neumann walls\n\n\
+         Multigrid-preconditioned flexible CG to a relative residual of 1e-10; cut = (r_0 / r_end)^(1/iterations). \
+         Default: operator-dependent prolongation, V(2,2), non-symmetric cycle (single phase); the symmetric \
+         cycle (restriction = transpose of the prolongation) is the two-phase default. Target: a cut of 10 per \
+         V-cycle with the iteration count flat from 32^3 to 128^3.\n\n\
+         | sphere | cycle | prolongation | cells | iterations | mean cut per iteration | last-5 cut |\n|---|---|---|---|---|---|---|"
+    );
+    let sizes: &[usize] = if quick { &[16, 32] } else { &[32, 64, 128] };
+    let variants: &[(f64, bool, Prolongation)] = if quick {
+        &[(1000.0, false, Prolongation::Operator)]
+    } else {
+        &[
+            (1000.0, false, Prolongation::Operator),
+            (1000.0, false, Prolongation::Linear),
+            (1000.0, true, Prolongation::Operator),
+            (1000.0, true, Prolongation::Linear),
+            (1e-3, true, Prolongation::Operator),
+            (1e-3, true, Prolongation::Linear),
+        ]
+    };
+    let (mut worst_cut, mut its) = (f64::INFINITY, Vec::new());
+    for &(ratio, symmetric, prolongation) in variants {
+        for &n in sizes {
+            let (mut mg, b) = flow::cases::density_ratio_poisson_with(n, ratio);
+            mg.symmetric = symmetric;
+            mg.prolongation = prolongation;
+            let mut p = vec![0.0; b.len()];
+            let st = mg.solve(&mut p, &b, 1e-10, 200)?;
+            let m = st.history.len();
+            let mean = (st.history[0] / st.history[m - 1]).powf(1.0 / st.iterations as f64);
+            let tail = (st.history[m.saturating_sub(6)] / st.history[m - 1]).powf(1.0 / 5.0);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {n}^3 | {} | {mean:.1} | {tail:.1} |",
+                if ratio > 1.0 { "dense (1000)" } else { "light (1/1000)" },
+                if symmetric { "symmetric" } else { "default" },
+                match prolongation {
+                    Prolongation::Operator => "operator-dependent",
+                    Prolongation::Linear => "linear",
+                    Prolongation::Constant => "constant",
+                },
+                st.iterations
+            );
+            if ratio > 1.0 && !symmetric && prolongation == Prolongation::Operator {
+                worst_cut = worst_cut.min(mean);
+                its.push(st.iterations);
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nDefault solver, dense sphere: iterations {} from the coarsest to the finest grid; the smallest mean \
+         cut per V-cycle is {worst_cut:.1} (target 10: {}). The operator-dependent prolongation (linear in \
+         h / beta between coarse centres, `flow::multigrid`) is what keeps the symmetric cycle usable at \
+         density jumps; Galerkin coarse operators, K-cycles, more sweeps and SOR were tried and did not \
+         reach 10 either (see `docs/STATUS.md`).\n",
+        its.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" / "),
+        if worst_cut >= 10.0 { "met" } else { "NOT MET" }
+    );
+    Ok(())
+}
+
+/// Multigrid and whole-solver throughput on 1 and 2 threads.
+fn throughput_section(s: &mut String, quick: bool) -> Result<()> {
+    let _ = writeln!(
         s,
         "### Throughput (this machine: {} hardware threads; timings are noisy, compare ratios)\n",
         std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
@@ -135,7 +188,9 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
 }
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 7] = [
+pub const FLOW_CASES: [&str; 9] = [
+    "multigrid",
+    "throughput",
     "static-drop",
     "contact-angle",
     "rising-bubble",
@@ -157,6 +212,8 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
     std::fs::create_dir_all(&figs)?;
     let mut s = String::new();
     match name {
+        "multigrid" => multigrid_section(&mut s, quick)?,
+        "throughput" => throughput_section(&mut s, quick)?,
         "static-drop" => static_drop_section(&mut s, quick)?,
         "contact-angle" => contact_angle_section(&mut s, quick)?,
         "rising-bubble" => bubble_section(&mut s, &figs, quick)?,
