@@ -143,7 +143,11 @@ fn multigrid_section(s: &mut String, quick: bool) -> Result<()> {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {n}^3 | {} | {mean:.1} | {tail:.1} |",
-                if ratio > 1.0 { "dense (1000)" } else { "light (1/1000)" },
+                if ratio > 1.0 {
+                    "dense (1000)"
+                } else {
+                    "light (1/1000)"
+                },
                 if symmetric { "symmetric" } else { "default" },
                 match prolongation {
                     Prolongation::Operator => "operator-dependent",
@@ -173,7 +177,8 @@ fn multigrid_section(s: &mut String, quick: bool) -> Result<()> {
 
 /// Multigrid and whole-solver throughput on 1 and 2 threads.
 fn throughput_section(s: &mut String, quick: bool) -> Result<()> {
-    let _ = writeln!(
+    let _ =
+        writeln!(
         s,
         "### Throughput (this machine: {} hardware threads; timings are noisy, compare ratios)\n",
         std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
@@ -609,6 +614,7 @@ fn contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
             (150.0, 32, 3.0),
             (60.0, 64, 3.0),
             (120.0, 64, 3.0),
+            (150.0, 64, 3.0),
         ]
     };
     for &(theta, n, t) in runs {
@@ -627,7 +633,9 @@ fn contact_angle_section(s: &mut String, quick: bool) -> Result<()> {
     let _ = writeln!(
         s,
         "\nThe angle here acts on the domain's wall sides; embedded bodies take theirs through the ghost \
-         liquid of their solid parts (`embedded-contact-angle` below).\n"
+         liquid of their solid parts (`embedded-contact-angle` below). At 150 degrees the wetted half-width is \
+         only a few cells at 9.6 cells per R0, so its relative error is the coarse grid's; 19.2 cells per R0 \
+         shows the convergence.\n"
     );
     Ok(())
 }
