@@ -26,7 +26,7 @@
 //! **Fall-backs**, in order: the other axes (by decreasing normal component); for a
 //! full or empty cell, none (its faces take the interfacial neighbour's curvature);
 //! the mean of the height-function curvatures of the neighbours in the 3^d block, or
-//! in the 5^d block when the 3^d one has none;
+//! in 3-D in the 5^d block when the 3^d one has none;
 //! the divergence of the normal of a (1-2-1)-smoothed fraction (first order, rare).
 //! Which one each cell used is counted in [`CurvatureStats`].
 //!
@@ -369,9 +369,12 @@ pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64
             has[id] = false;
             continue;
         }
-        // the mean over the 3^d block, or over the 5^d block if that has none
+        // the mean over the 3^d block, or (3-D only) over the 5^d block if that has
+        // none: in 2-D the wider block reached across embedded walls into cells of
+        // ghost liquid and moved a 120 degree contact angle to 150
         let (mut sum, mut cnt) = (0.0, 0usize);
-        for r in 1isize..=2 {
+        let reach = if dim == 3 { 2 } else { 1 };
+        for r in 1isize..=reach {
             let zr = if dim == 3 { -r..=r } else { 0..=0 };
             for dz in zr {
                 for dy in -r..=r {
