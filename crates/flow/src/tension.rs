@@ -43,7 +43,10 @@
 //! the interface and a curvature 0.1-1 % off; averaged in with equal weight it drove a
 //! slow drift of liquid that kept the 3-D static drop's currents at 1e-5 after
 //! t = D^2 / mu (5e-7 with the weights, D/h = 25.6). Basilisk keeps curvatures in
-//! interfacial cells only, the limit of this weight.
+//! interfacial cells only, the limit of this weight. The caller turns the weights off
+//! with embedded bodies (`weighted`): there c carries the ghost liquid of the wetting
+//! condition and the weights pinned a 60 degree drop on an embedded plane at 33
+//! degrees; not yet understood.
 //!
 //! Boundary ghosts mirror the fraction (a 90 degree contact angle on walls and
 //! symmetry planes), wrap on periodic sides, or, on a wall with another contact
@@ -468,7 +471,15 @@ fn smoothed_curvature(f: &Fractions, i: [isize; 3], dim: usize) -> f64 {
 
 /// Surface-tension force per unit volume on face (a, idx) between cells lo and hi
 /// (balanced-force form): sigma kappa_f (c_hi - c_lo) / h.
-pub fn face_force(sigma: f64, h: f64, k: &Curvature, c: &[f64], lo: usize, hi: usize) -> f64 {
+pub fn face_force(
+    sigma: f64,
+    h: f64,
+    k: &Curvature,
+    c: &[f64],
+    lo: usize,
+    hi: usize,
+    weighted: bool,
+) -> f64 {
     let dc = c[hi] - c[lo];
     if dc == 0.0 {
         return 0.0;
@@ -482,7 +493,7 @@ pub fn face_force(sigma: f64, h: f64, k: &Curvature, c: &[f64], lo: usize, hi: u
     let kf = match (k.has[lo], k.has[hi]) {
         (true, true) => {
             let (wl, wh) = (w(lo), w(hi));
-            if wl + wh > 0.0 {
+            if weighted && wl + wh > 0.0 {
                 (wl * k.kappa[lo] + wh * k.kappa[hi]) / (wl + wh)
             } else {
                 0.5 * (k.kappa[lo] + k.kappa[hi])

@@ -310,7 +310,11 @@ impl Solver {
                     self.grid.c(lo[0], lo[1], lo[2]),
                     self.grid.c(hi[0], hi[1], hi[2]),
                 );
-                acc += tension::face_force(sigma, h, k, &mat.c, cl, chh);
+                // no c (1 - c) weights with embedded bodies: there c carries the ghost
+                // liquid of the wetting condition, and the weights pinned a 60 degree
+                // drop at 33 degrees on an embedded plane (19.2 cells per R0)
+                let weighted = self.embedded.is_none();
+                acc += tension::face_force(sigma, h, k, &mat.c, cl, chh, weighted);
             }
             (-dmass / h, acc)
         };
