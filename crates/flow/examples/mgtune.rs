@@ -15,6 +15,14 @@ fn main() {
     if std::env::var("LINEAR").is_ok() {
         mg.prolongation = flow::multigrid::Prolongation::Linear;
     }
+    let t0 = std::time::Instant::now();
+    if std::env::var("GALERKIN").is_ok() {
+        mg.use_galerkin();
+        println!("galerkin setup {:.3}s", t0.elapsed().as_secs_f64());
+        if std::env::var("SETUP_ONLY").is_ok() {
+            return;
+        }
+    }
     let mut p = vec![0.0; b.len()];
     let t = std::time::Instant::now();
     let s = mg.solve(&mut p, &b, 1e-10, 100).unwrap();

@@ -10,6 +10,7 @@
 pub mod bc;
 pub mod cases;
 pub mod embedded;
+pub mod galerkin;
 pub mod grid;
 pub mod multigrid;
 pub mod ns;

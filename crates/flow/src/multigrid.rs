@@ -30,6 +30,7 @@
 //! V-cycle is a good but not symmetric preconditioner, so the outer Krylov method is
 //! flexible CG (Polak-Ribiere beta), which tolerates it.
 
+use crate::galerkin::Stencil;
 use rayon::prelude::*;
 
 /// Rows per parallel task so that each task has at least ~16k cells: below that,
@@ -68,7 +69,7 @@ pub struct Level {
 }
 
 #[inline]
-fn cidx(n: &[usize; 3], i: usize, j: usize, k: usize) -> usize {
+pub(crate) fn cidx(n: &[usize; 3], i: usize, j: usize, k: usize) -> usize {
     i + n[0] * (j + n[1] * k)
 }
 
@@ -411,6 +412,7 @@ impl Level {
 /// Cell-centred linear interpolation weights along axis a for fine index i: two
 /// (coarse index, weight) pairs, 3/4 and 1/4; a non-periodic boundary extends the
 /// coarse value constantly; an axis that is not coarsened maps one to one.
+#[inline]
 fn linear_weights(
     a: usize,
     i: usize,
@@ -543,6 +545,55 @@ fn near_weights(f: &Level, c: &Level) -> Vec<[f64; 3]> {
     out
 }
 
+impl crate::galerkin::Rows for Level {
+    fn dims(&self) -> [usize; 3] {
+        self.n
+    }
+    fn reach(&self) -> usize {
+        1
+    }
+    fn row(&self, idx: [usize; 3], out: &mut Vec<([usize; 3], f64)>) {
+        out.clear();
+        let (i, j, k) = (idx[0], idx[1], idx[2]);
+        let c = cidx(&self.n, i, j, k);
+        out.push((idx, self.d[c]));
+        let h2 = self.h * self.h;
+        for a in 0..Level::dims(self) {
+            for side in 0..2 {
+                if let (b, Some(_), _) = self.neighbour(a, side, i, j, k) {
+                    if b != 0.0 {
+                        // the neighbour, wrapped on a periodic axis
+                        let m = self.n[a];
+                        let mut q = idx;
+                        q[a] = if side == 0 {
+                            (idx[a] + m - 1) % m
+                        } else {
+                            (idx[a] + 1) % m
+                        };
+                        out.push((q, -b / h2));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The prolongation from level l + 1 to level l as seen by [`crate::galerkin`].
+struct Transfer<'a> {
+    near: Option<&'a [[f64; 3]]>,
+    n: [usize; 3],
+    r: [usize; 3],
+    nc: [usize; 3],
+    per: [bool; 3],
+}
+
+impl crate::galerkin::Interpolation for Transfer<'_> {
+    #[inline]
+    fn weights(&self, a: usize, idx: [usize; 3]) -> [(usize, f64); 2] {
+        axis_weights(self.near, &self.n, a, idx, &self.r, &self.nc, &self.per)
+    }
+}
+
 /// Statistics of one solve.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SolveStats {
@@ -596,6 +647,9 @@ pub struct Multigrid {
     /// Cells with an empty row (every face closed, e.g. inside an embedded solid):
     /// kept at zero and left out of the mean. Empty when there are none.
     inactive: Vec<usize>,
+    /// Galerkin operators P^T A P / V of levels 1, 2, ... (see [`crate::galerkin`]);
+    /// empty for rediscretised coarse levels.
+    galerkin: Vec<Stencil>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -634,6 +688,56 @@ impl Multigrid {
             prolongation: Prolongation::Operator,
             symmetric: false,
             inactive,
+            galerkin: Vec::new(),
+        }
+    }
+
+    /// Switches the coarse levels to Galerkin operators P^T A P / V built from the
+    /// current prolongation (the symmetric V-cycle is implied: the restriction must be
+    /// P^T / V for the coarse correction to be variational). The hierarchy stops at the
+    /// last level whose periodic axes have at least five cells. Set up in O(N): about
+    /// 450 multiply-adds per fine cell for level 1 and 1000 per fine cell for the rest.
+    pub fn use_galerkin(&mut self) {
+        self.symmetric = true;
+        self.galerkin.clear();
+        let mut keep = self.levels.len();
+        for l in 0..self.levels.len() - 1 {
+            let (f, c) = (&self.levels[l], &self.levels[l + 1]);
+            if !crate::galerkin::supports(c.n, &c.sides) {
+                keep = l + 1;
+                break;
+            }
+            let t = self.transfer(l);
+            let st = if l == 0 {
+                crate::galerkin::galerkin(f, &t, c.n, &c.sides)
+            } else {
+                crate::galerkin::galerkin(&self.galerkin[l - 1], &t, c.n, &c.sides)
+            };
+            self.galerkin.push(st);
+        }
+        self.levels.truncate(keep);
+        self.near.truncate(keep - 1);
+        self.galerkin.truncate(keep - 1);
+    }
+
+    /// Whether the coarse levels are Galerkin operators.
+    pub fn is_galerkin(&self) -> bool {
+        !self.galerkin.is_empty()
+    }
+
+    fn transfer(&self, l: usize) -> Transfer<'_> {
+        let (f, c) = (&self.levels[l], &self.levels[l + 1]);
+        let (n, nc) = (f.n, c.n);
+        Transfer {
+            near: (self.prolongation == Prolongation::Operator).then_some(&self.near[l][..]),
+            n,
+            r: [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]],
+            nc,
+            per: [
+                f.sides[0] == Side::Periodic,
+                f.sides[2] == Side::Periodic,
+                f.sides[4] == Side::Periodic,
+            ],
         }
     }
 
@@ -745,6 +849,9 @@ impl Multigrid {
 
     /// One V-cycle on level `l` for A x = b (x updated in place).
     pub fn vcycle(&self, l: usize, x: &mut [f64], b: &[f64]) {
+        if l > 0 && l <= self.galerkin.len() {
+            return self.vcycle_galerkin(l, x, b);
+        }
         let lev = &self.levels[l];
         if l + 1 == self.levels.len() {
             // Coarsest: many sweeps (the coarsest grid is a few cells per direction).
@@ -767,6 +874,34 @@ impl Multigrid {
         self.prolong_add(l, &ec, x);
         for s in 0..sweeps {
             lev.smooth(x, b, 1 - s % 2);
+        }
+    }
+
+    /// The V-cycle below level 0 with Galerkin operators: forward multicolour
+    /// Gauss-Seidel before the coarse correction, the reverse order after it.
+    fn vcycle_galerkin(&self, l: usize, x: &mut [f64], b: &[f64]) {
+        let op = &self.galerkin[l - 1];
+        let mut scratch = Vec::new();
+        if l + 1 == self.levels.len() {
+            for _ in 0..50 {
+                op.smooth(x, b, false, &mut scratch);
+                op.smooth(x, b, true, &mut scratch);
+            }
+            return;
+        }
+        for _ in 0..self.sweeps {
+            op.smooth(x, b, false, &mut scratch);
+        }
+        let mut r = vec![0.0; op.cells()];
+        op.residual(x, b, &mut r);
+        let c = &self.levels[l + 1];
+        let mut rc = vec![0.0; c.cells()];
+        self.restrict(l, &r, &mut rc);
+        let mut ec = vec![0.0; c.cells()];
+        self.vcycle(l + 1, &mut ec, &rc);
+        self.prolong_add(l, &ec, x);
+        for _ in 0..self.sweeps {
+            op.smooth(x, b, true, &mut scratch);
         }
     }
 
