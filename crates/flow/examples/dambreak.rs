@@ -1,4 +1,4 @@
-//! Dam break against Martin & Moyce: `cargo run --release -p flow --example dambreak N SHIFT [sym]`
+//! Dam break against Martin & Moyce: `cargo run --release -p flow --example dambreak N SHIFT [sym|galerkin]`
 //! (env FRONT_CSV=1: print the whole front history as T,Z instead).
 fn main() {
     let n: usize = std::env::args()
@@ -11,7 +11,8 @@ fn main() {
         .unwrap_or(0.0);
     let t = std::time::Instant::now();
     let sym = std::env::args().nth(3).is_some_and(|s| s == "sym");
-    let d = flow::cases::dam_break_with(n, shift, sym).unwrap();
+    let galerkin = std::env::args().nth(3).is_some_and(|s| s == "galerkin");
+    let d = flow::cases::dam_break_with(n, shift, sym || galerkin, galerkin).unwrap();
     println!(
         "n={n} shift={shift} max rel err={:.3} volume drift={:.1e} wall={:.1}s",
         d.max_rel_error,

@@ -472,14 +472,16 @@ pub struct DamBreak {
 /// 1e-3 Pa s; air 1.2 kg/m^3, 1.8e-5 Pa s; no surface tension. The front Z is the
 /// leading edge of the liquid in the bottom row of cells, over a.
 pub fn dam_break(cells_per_a: usize, t_shift: f64) -> Result<DamBreak, FlowError> {
-    dam_break_with(cells_per_a, t_shift, true)
+    dam_break_with(cells_per_a, t_shift, true, false)
 }
 
-/// As [`dam_break`], choosing the symmetric V-cycle for the pressure.
+/// As [`dam_break`], choosing the symmetric V-cycle and Galerkin coarse levels for
+/// the pressure.
 pub fn dam_break_with(
     cells_per_a: usize,
     t_shift: f64,
     symmetric: bool,
+    galerkin: bool,
 ) -> Result<DamBreak, FlowError> {
     let a = 0.05715;
     let g0 = 9.81;
@@ -511,6 +513,7 @@ pub fn dam_break_with(
     s.body = [0.0, -g0, 0.0];
     s.control.cfl = 0.2;
     s.control.symmetric_multigrid = symmetric;
+    s.control.galerkin_multigrid = galerkin;
     s.control.poisson_tol = 1e-9;
     let tscale = (2.0 * g0 / a).sqrt();
     let t_end = 2.6 / tscale;

@@ -442,7 +442,12 @@ fn components(
 /// cells one more: offsets -2..=2); then (P^T B)_IJ = sum_i P_iI B_iJ over those fine
 /// cells. About 8 x the fine row length multiply-adds per fine cell for B (twice, for
 /// the overlap of the slabs) and 4^d x the layout size per coarse cell for P^T B.
-pub fn galerkin<R: Rows, P: Interpolation>(fine: &R, p: &P, nc: [usize; 3], sides: &[Side; 6]) -> Stencil {
+pub fn galerkin<R: Rows, P: Interpolation>(
+    fine: &R,
+    p: &P,
+    nc: [usize; 3],
+    sides: &[Side; 6],
+) -> Stencil {
     let n = fine.dims();
     let per = [0, 1, 2].map(|a| sides[2 * a] == Side::Periodic);
     let r = [0, 1, 2].map(|a| n[a] / nc[a]);
@@ -480,104 +485,113 @@ pub fn galerkin<R: Rows, P: Interpolation>(fine: &R, p: &P, nc: [usize; 3], side
         .for_each_init(
             || (Vec::new(), Vec::new(), Vec::new()),
             |(bmat, row, bbox), (ks, out)| {
-            let planes = support(sa, ks, &n, &r, &per);
-            // B rows of the fine cells in these planes (the buffer is reused: fresh
-            // pages for every slab cost more than the arithmetic)
-            bmat.clear();
-            bmat.resize(planes.len() * plane * bm, 0.0);
-            // per fine cell, the range of layout components its B row touches per axis
-            bbox.clear();
-            bbox.resize(planes.len() * plane, [[usize::MAX, 0]; 3]);
-            for (pl, &fk) in planes.iter().enumerate() {
-                for fv in 0..n[va] {
-                    for fu in 0..n[ua] {
-                        let mut idx = [0usize; 3];
-                        idx[sa] = fk;
-                        idx[ua] = fu;
-                        idx[va] = fv;
-                        let at = pl * plane + fu + n[ua] * fv;
-                        let dst = &mut bmat[at * bm..][..bm];
-                        let bb = &mut bbox[at];
-                        fine.row(idx, row);
-                        for &(fj, aij) in row.iter() {
-                            let c = [
-                                components(p.weights(0, fj), own(0, idx[0]), 0, &nc, &per, &bl),
-                                components(p.weights(1, fj), own(1, idx[1]), 1, &nc, &per, &bl),
-                                components(p.weights(2, fj), own(2, idx[2]), 2, &nc, &per, &bl),
-                            ];
-                            for (a, ca) in c.iter().enumerate() {
-                                for &(comp, w) in ca {
-                                    if let (Some(e), true) = (comp, w != 0.0) {
-                                        bb[a][0] = bb[a][0].min(e);
-                                        bb[a][1] = bb[a][1].max(e);
+                let planes = support(sa, ks, &n, &r, &per);
+                // B rows of the fine cells in these planes (the buffer is reused: fresh
+                // pages for every slab cost more than the arithmetic)
+                bmat.clear();
+                bmat.resize(planes.len() * plane * bm, 0.0);
+                // per fine cell, the range of layout components its B row touches per axis
+                bbox.clear();
+                bbox.resize(planes.len() * plane, [[usize::MAX, 0]; 3]);
+                for (pl, &fk) in planes.iter().enumerate() {
+                    for fv in 0..n[va] {
+                        for fu in 0..n[ua] {
+                            let mut idx = [0usize; 3];
+                            idx[sa] = fk;
+                            idx[ua] = fu;
+                            idx[va] = fv;
+                            let at = pl * plane + fu + n[ua] * fv;
+                            let dst = &mut bmat[at * bm..][..bm];
+                            let bb = &mut bbox[at];
+                            fine.row(idx, row);
+                            for &(fj, aij) in row.iter() {
+                                let c = [
+                                    components(p.weights(0, fj), own(0, idx[0]), 0, &nc, &per, &bl),
+                                    components(p.weights(1, fj), own(1, idx[1]), 1, &nc, &per, &bl),
+                                    components(p.weights(2, fj), own(2, idx[2]), 2, &nc, &per, &bl),
+                                ];
+                                for (a, ca) in c.iter().enumerate() {
+                                    for &(comp, w) in ca {
+                                        if let (Some(e), true) = (comp, w != 0.0) {
+                                            bb[a][0] = bb[a][0].min(e);
+                                            bb[a][1] = bb[a][1].max(e);
+                                        }
                                     }
                                 }
-                            }
-                            for &(ek, wk) in &c[2] {
-                                let Some(ek) = ek else { continue };
-                                for &(ej, wj) in &c[1] {
-                                    let Some(ej) = ej else { continue };
-                                    for &(ei, wi) in &c[0] {
-                                        let Some(ei) = ei else { continue };
-                                        dst[ei + b0 * ej + b01 * ek] += aij * wi * wj * wk;
+                                for &(ek, wk) in &c[2] {
+                                    let Some(ek) = ek else { continue };
+                                    for &(ej, wj) in &c[1] {
+                                        let Some(ej) = ej else { continue };
+                                        for &(ei, wi) in &c[0] {
+                                            let Some(ei) = ei else { continue };
+                                            dst[ei + b0 * ej + b01 * ek] += aij * wi * wj * wk;
+                                        }
                                     }
                                 }
                             }
                         }
                     }
                 }
-            }
-            // coarse rows of the slab
-            for cv in 0..nc[va] {
-                let sv = support(va, cv, &n, &r, &per);
-                for cu in 0..nc[ua] {
-                    let su = support(ua, cu, &n, &r, &per);
-                    let mut big = [0usize; 3];
-                    big[sa] = ks;
-                    big[ua] = cu;
-                    big[va] = cv;
-                    let acc = &mut out[(cu + nc[ua] * cv) * m..][..m];
-                    for (pl, &fk) in planes.iter().enumerate() {
-                        for &fv in &sv {
-                            for &fu in &su {
-                                let mut idx = [0usize; 3];
-                                idx[sa] = fk;
-                                idx[ua] = fu;
-                                idx[va] = fv;
-                                let mut wi = 1.0;
-                                for a in 0..3 {
-                                    let ws = p.weights(a, idx);
-                                    // both pairs may name the same coarse cell (a boundary)
-                                    wi *= ws.iter().filter(|q| q.0 == big[a]).map(|q| q.1).sum::<f64>();
-                                }
-                                if wi == 0.0 {
-                                    continue;
-                                }
-                                let sh = [0, 1, 2].map(|a| {
-                                    let d = min_image(own(a, idx[a]) as isize - big[a] as isize, nc[a], per[a]);
-                                    &shifted[a][(d + 1) as usize]
-                                });
-                                let scale = wi / vol;
-                                let at = pl * plane + fu + n[ua] * fv;
-                                let src = &bmat[at * bm..][..bm];
-                                let bb = &bbox[at];
-                                if bb[0][0] > bb[0][1] {
-                                    continue;
-                                }
-                                for e2 in bb[2][0]..=bb[2][1] {
-                                    let Some(t2) = sh[2][e2] else { continue };
-                                    for e1 in bb[1][0]..=bb[1][1] {
-                                        let Some(t1) = sh[1][e1] else { continue };
-                                        let base = b0 * e1 + b01 * e2;
-                                        let tb = s0 * t1 + s01 * t2;
-                                        for e0 in bb[0][0]..=bb[0][1] {
-                                            let bv = src[base + e0];
-                                            if bv == 0.0 {
-                                                continue;
-                                            }
-                                            // P^T A P reaches two coarse cells: always inside
-                                            if let Some(t0) = sh[0][e0] {
-                                                acc[tb + t0] += scale * bv;
+                // coarse rows of the slab
+                for cv in 0..nc[va] {
+                    let sv = support(va, cv, &n, &r, &per);
+                    for cu in 0..nc[ua] {
+                        let su = support(ua, cu, &n, &r, &per);
+                        let mut big = [0usize; 3];
+                        big[sa] = ks;
+                        big[ua] = cu;
+                        big[va] = cv;
+                        let acc = &mut out[(cu + nc[ua] * cv) * m..][..m];
+                        for (pl, &fk) in planes.iter().enumerate() {
+                            for &fv in &sv {
+                                for &fu in &su {
+                                    let mut idx = [0usize; 3];
+                                    idx[sa] = fk;
+                                    idx[ua] = fu;
+                                    idx[va] = fv;
+                                    let mut wi = 1.0;
+                                    for (a, &ba) in big.iter().enumerate() {
+                                        let ws = p.weights(a, idx);
+                                        // both pairs may name the same coarse cell (a boundary)
+                                        wi *= ws
+                                            .iter()
+                                            .filter(|q| q.0 == ba)
+                                            .map(|q| q.1)
+                                            .sum::<f64>();
+                                    }
+                                    if wi == 0.0 {
+                                        continue;
+                                    }
+                                    let sh = [0, 1, 2].map(|a| {
+                                        let d = min_image(
+                                            own(a, idx[a]) as isize - big[a] as isize,
+                                            nc[a],
+                                            per[a],
+                                        );
+                                        &shifted[a][(d + 1) as usize]
+                                    });
+                                    let scale = wi / vol;
+                                    let at = pl * plane + fu + n[ua] * fv;
+                                    let src = &bmat[at * bm..][..bm];
+                                    let bb = &bbox[at];
+                                    if bb[0][0] > bb[0][1] {
+                                        continue;
+                                    }
+                                    for e2 in bb[2][0]..=bb[2][1] {
+                                        let Some(t2) = sh[2][e2] else { continue };
+                                        for e1 in bb[1][0]..=bb[1][1] {
+                                            let Some(t1) = sh[1][e1] else { continue };
+                                            let base = b0 * e1 + b01 * e2;
+                                            let tb = s0 * t1 + s01 * t2;
+                                            for e0 in bb[0][0]..=bb[0][1] {
+                                                let bv = src[base + e0];
+                                                if bv == 0.0 {
+                                                    continue;
+                                                }
+                                                // P^T A P reaches two coarse cells: always inside
+                                                if let Some(t0) = sh[0][e0] {
+                                                    acc[tb + t0] += scale * bv;
+                                                }
                                             }
                                         }
                                     }
@@ -586,8 +600,7 @@ pub fn galerkin<R: Rows, P: Interpolation>(fine: &R, p: &P, nc: [usize; 3], side
                         }
                     }
                 }
-            }
-        },
+            },
         );
     Stencil::compact(nc, per, lay, &full)
 }

@@ -997,3 +997,108 @@ impl Multigrid {
         Ok(stats)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic pseudo-random values in [-0.5, 0.5).
+    fn noise(len: usize, seed: usize) -> Vec<f64> {
+        (0..len)
+            .map(|i| ((i * 7919 + seed * 104729) % 1009) as f64 / 1009.0 - 0.5)
+            .collect()
+    }
+
+    /// Every Galerkin level must equal the matrix-free triple product P^T A P / V of
+    /// the level above (P and P^T / V as the V-cycle applies them) and be symmetric.
+    fn check_galerkin(fine: Level) {
+        let mut mg = Multigrid::new(fine);
+        mg.use_galerkin();
+        assert!(mg.is_galerkin());
+        assert!(mg.levels.len() >= 3, "{} levels", mg.levels.len());
+        for l in 0..mg.levels.len() - 1 {
+            let (nf, nc) = (mg.levels[l].cells(), mg.levels[l + 1].cells());
+            let x = noise(nc, l);
+            let mut px = vec![0.0; nf];
+            mg.prolong_add(l, &x, &mut px);
+            let mut apx = vec![0.0; nf];
+            if l == 0 {
+                mg.levels[0].apply(&px, &mut apx);
+            } else {
+                mg.galerkin[l - 1].apply(&px, &mut apx);
+            }
+            let mut want = vec![0.0; nc];
+            mg.restrict(l, &apx, &mut want);
+            let mut got = vec![0.0; nc];
+            mg.galerkin[l].apply(&x, &mut got);
+            let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let err = want
+                .iter()
+                .zip(&got)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                err <= 1e-12 * scale,
+                "level {}: {err:e} of {scale:e}",
+                l + 1
+            );
+            // symmetry: y . A x == x . A y
+            let y = noise(nc, l + 17);
+            let mut ay = vec![0.0; nc];
+            mg.galerkin[l].apply(&y, &mut ay);
+            let (yax, xay) = (dot(&y, &got), dot(&x, &ay));
+            assert!(
+                (yax - xay).abs() <= 1e-12 * yax.abs().max(xay.abs()),
+                "{yax} {xay}"
+            );
+        }
+    }
+
+    #[test]
+    fn galerkin_levels_equal_the_triple_product_3d_density_jump() {
+        let n = 16;
+        let h = 1.0 / n as f64;
+        let beta = |x: [f64; 3]| {
+            let r2 = (x[0] - 0.4).powi(2) + (x[1] - 0.55).powi(2) + (x[2] - 0.5).powi(2);
+            if r2 < 0.09 {
+                1e-3
+            } else {
+                1.0
+            }
+        };
+        check_galerkin(Level::from_coefficient(
+            [n, n, n],
+            h,
+            &beta,
+            [Side::Neumann; 6],
+        ));
+    }
+
+    #[test]
+    fn galerkin_levels_equal_the_triple_product_2d_periodic_dirichlet_helmholtz() {
+        // periodic x (40 cells: coarse levels of 20, 10, 5), Dirichlet y, a diagonal
+        // term, a closed block (empty rows) and a layer of low coefficient
+        let (nx, ny) = (40, 16);
+        let h = 1.0 / ny as f64;
+        let sides = [
+            Side::Periodic,
+            Side::Periodic,
+            Side::Dirichlet,
+            Side::Dirichlet,
+            Side::Neumann,
+            Side::Neumann,
+        ];
+        let beta = |x: [f64; 3]| {
+            let solid = (1.0..1.6).contains(&x[0]) && (0.3..0.6).contains(&x[1]);
+            if solid {
+                0.0
+            } else if x[1] > 0.7 {
+                2e-3
+            } else {
+                1.0
+            }
+        };
+        let lev = Level::from_coefficient([nx, ny, 1], h, &beta, sides);
+        let diag = noise(nx * ny, 3).iter().map(|v| v + 0.5).collect();
+        check_galerkin(Level::new(lev.n, lev.h, lev.beta.clone(), diag, sides));
+    }
+}

@@ -41,6 +41,11 @@ pub struct StepControl {
     pub poisson_tol: f64,
     /// Symmetric V-cycle (restriction = transpose of the prolongation) in two-phase runs.
     pub symmetric_multigrid: bool,
+    /// Galerkin coarse operators P^T A P in the pressure multigrid (implies the
+    /// symmetric V-cycle): fewer V-cycles at large density ratios (density ratio
+    /// 1000 sphere: 9 instead of 14-15 at 64-128^3), at about three times the cost
+    /// per V-cycle and a setup of one to two solves at every density change.
+    pub galerkin_multigrid: bool,
     /// Treat viscosity implicitly (backward Euler in each stage): removes the viscous
     /// step limit; first order in time for the viscous term.
     pub implicit_viscosity: bool,
@@ -55,6 +60,7 @@ impl Default for StepControl {
             poisson_tol: 1e-10,
             implicit_viscosity: false,
             symmetric_multigrid: false,
+            galerkin_multigrid: false,
         }
     }
 }
@@ -276,8 +282,7 @@ impl Solver {
         mul(&mut self.open.y, &e.fractions.face.y);
         mul(&mut self.open.z, &e.fractions.face.z);
         self.embedded = Some(e);
-        self.mg = Self::build_mg(&self.grid, &self.bc, &self.poisson_open(), &self.face_rho);
-        self.mg.symmetric = self.control.symmetric_multigrid;
+        self.rebuild_mg();
         let mut v = std::mem::take(&mut self.vel);
         self.reset_inside_faces(&mut v);
         self.vel = v;
@@ -365,6 +370,16 @@ impl Solver {
                     }
                 }
             }
+        }
+    }
+
+    /// Rebuilds the pressure multigrid from the current face densities and open
+    /// areas, with the V-cycle the step control asks for.
+    pub(crate) fn rebuild_mg(&mut self) {
+        self.mg = Self::build_mg(&self.grid, &self.bc, &self.poisson_open(), &self.face_rho);
+        self.mg.symmetric = self.control.symmetric_multigrid;
+        if self.control.galerkin_multigrid {
+            self.mg.use_galerkin();
         }
     }
 

@@ -559,8 +559,7 @@ impl Solver {
     /// Uses `rho` as the face density of the projection (rebuilds the multigrid).
     fn set_face_density(&mut self, rho: FaceFields) {
         self.face_rho = rho;
-        self.mg = Self::build_mg(&self.grid, &self.bc, &self.poisson_open(), &self.face_rho);
-        self.mg.symmetric = self.control.symmetric_multigrid;
+        self.rebuild_mg();
     }
 }
 

@@ -118,3 +118,59 @@ fn symmetric_v_cycle_also_converges_at_density_ratio_1000() {
     let stats = mg.solve(&mut p, &b, 1e-10, 60).unwrap();
     assert!(stats.iterations <= 30, "{} iterations", stats.iterations);
 }
+
+/// Mean residual cut per iteration of a solve to 1e-10.
+fn mean_cut(history: &[f64]) -> f64 {
+    (history[0] / history[history.len() - 1]).powf(1.0 / (history.len() - 1) as f64)
+}
+
+#[test]
+fn galerkin_coarse_levels_cut_the_residual_tenfold_per_v_cycle_at_density_ratio_1000() {
+    // Issue 3's multigrid target: at least 10 per V-cycle on a density-ratio-1000
+    // problem with a flat iteration count. With Galerkin coarse operators we measure
+    // 15.6 / 14.2 / 13.0 mean cut and 9 / 9 / 9 iterations at 32 / 64 / 128^3
+    // (rediscretised coarse levels: 11 / 14 / 15-16). The test runs 32 and 64^3.
+    let mut iterations = Vec::new();
+    for n in [32, 64] {
+        let (mut mg, b) = density_ratio_problem(n);
+        mg.use_galerkin();
+        let mut p = vec![0.0; b.len()];
+        let stats = mg.solve(&mut p, &b, 1e-10, 60).unwrap();
+        let cut = mean_cut(&stats.history);
+        assert!(cut >= 10.0, "n = {n}: mean cut {cut:.1} per V-cycle");
+        iterations.push(stats.iterations);
+    }
+    assert_eq!(iterations[0], iterations[1], "iterations {iterations:?}");
+}
+
+#[test]
+fn galerkin_iterations_stay_flat_for_a_2d_dam_break_pressure() {
+    // A dense (1000) corner column in a light (1.2) box, as the dam-break pressure:
+    // 7 iterations at 64, 128 and 256 cells per side (rediscretised: 13 / 15 / 16).
+    let mut iterations = Vec::new();
+    for n in [64, 128, 256] {
+        let h = 1.0 / n as f64;
+        let rho = |x: [f64; 3]| {
+            if x[0] < 0.25 && x[1] < 0.5 {
+                1000.0
+            } else {
+                1.2
+            }
+        };
+        let lev = Level::from_coefficient([n, n, 1], h, &|x| 1.0 / rho(x), [Side::Neumann; 6]);
+        let mut mg = Multigrid::new(lev);
+        mg.use_galerkin();
+        let b: Vec<f64> = (0..n * n)
+            .map(|c| {
+                let (i, j) = (c % n, c / n);
+                (PI * (i as f64 + 0.5) * h).cos() + if j == 0 { 1.0 } else { 0.0 }
+            })
+            .collect();
+        let mut p = vec![0.0; n * n];
+        iterations.push(mg.solve(&mut p, &b, 1e-9, 60).unwrap().iterations);
+    }
+    assert!(
+        iterations.iter().all(|&i| i <= 8) && iterations[2] <= iterations[0] + 1,
+        "iterations {iterations:?}"
+    );
+}
