@@ -103,74 +103,106 @@ fn flow_section(s: &mut String, figs: &Path, quick: bool) -> Result<()> {
 }
 
 /// The projection's Poisson problem at a density ratio of 1000 (a dense sphere in a
-/// light fluid, and the reverse), both V-cycles, both prolongations.
+/// light fluid, and the reverse): the three V-cycles, both prolongations.
 fn multigrid_section(s: &mut String, quick: bool) -> Result<()> {
     use flow::multigrid::Prolongation;
+    #[derive(Clone, Copy, PartialEq)]
+    enum Cycle {
+        Default,
+        Symmetric,
+        Galerkin,
+    }
     let _ = writeln!(
         s,
         "### `multigrid-density-ratio`: projection Poisson problem, sphere of radius 1/4 at a density ratio \
          of 1000, Neumann walls\n\n\
          Multigrid-preconditioned flexible CG to a relative residual of 1e-10; cut = (r_0 / r_end)^(1/iterations). \
-         Default: operator-dependent prolongation, V(2,2), non-symmetric cycle (single phase); the symmetric \
-         cycle (restriction = transpose of the prolongation) is the two-phase default. Target: a cut of 10 per \
-         V-cycle with the iteration count flat from 32^3 to 128^3.\n\n\
-         | sphere | cycle | prolongation | cells | iterations | mean cut per iteration | last-5 cut |\n|---|---|---|---|---|---|---|"
+         Cycles: *default* (rediscretised coarse levels, restriction by averaging; single phase), *symmetric* \
+         (restriction = transpose of the prolongation; the two-phase default) and *Galerkin* (symmetric, with \
+         coarse operators P^T A P / 8, 125-point stencils, `flow::galerkin`; `StepControl.galerkin_multigrid`). \
+         All V(2,2) with operator-dependent prolongation unless stated. Target: a cut of 10 per V-cycle with the \
+         iteration count flat from 32^3 to 128^3. Times on this machine (2 threads, shared: noisy).\n\n\
+         | sphere | cycle | prolongation | cells | iterations | mean cut per iteration | last-5 cut | solve s | setup s |\n\
+         |---|---|---|---|---|---|---|---|---|"
     );
     let sizes: &[usize] = if quick { &[16, 32] } else { &[32, 64, 128] };
-    let variants: &[(f64, bool, Prolongation)] = if quick {
-        &[(1000.0, false, Prolongation::Operator)]
+    let variants: &[(f64, Cycle, Prolongation)] = if quick {
+        &[
+            (1000.0, Cycle::Default, Prolongation::Operator),
+            (1000.0, Cycle::Galerkin, Prolongation::Operator),
+        ]
     } else {
         &[
-            (1000.0, false, Prolongation::Operator),
-            (1000.0, false, Prolongation::Linear),
-            (1000.0, true, Prolongation::Operator),
-            (1000.0, true, Prolongation::Linear),
-            (1e-3, true, Prolongation::Operator),
-            (1e-3, true, Prolongation::Linear),
+            (1000.0, Cycle::Default, Prolongation::Operator),
+            (1000.0, Cycle::Default, Prolongation::Linear),
+            (1000.0, Cycle::Symmetric, Prolongation::Operator),
+            (1000.0, Cycle::Symmetric, Prolongation::Linear),
+            (1000.0, Cycle::Galerkin, Prolongation::Operator),
+            (1e-3, Cycle::Symmetric, Prolongation::Operator),
+            (1e-3, Cycle::Symmetric, Prolongation::Linear),
+            (1e-3, Cycle::Galerkin, Prolongation::Operator),
         ]
     };
-    let (mut worst_cut, mut its) = (f64::INFINITY, Vec::new());
-    for &(ratio, symmetric, prolongation) in variants {
+    let mut best: Vec<(usize, f64)> = Vec::new();
+    for &(ratio, cycle, prolongation) in variants {
         for &n in sizes {
             let (mut mg, b) = flow::cases::density_ratio_poisson_with(n, ratio);
-            mg.symmetric = symmetric;
+            mg.symmetric = cycle != Cycle::Default;
             mg.prolongation = prolongation;
+            let t = std::time::Instant::now();
+            if cycle == Cycle::Galerkin {
+                mg.use_galerkin();
+            }
+            let setup = t.elapsed().as_secs_f64();
             let mut p = vec![0.0; b.len()];
+            let t = std::time::Instant::now();
             let st = mg.solve(&mut p, &b, 1e-10, 200)?;
+            let solve = t.elapsed().as_secs_f64();
             let m = st.history.len();
             let mean = (st.history[0] / st.history[m - 1]).powf(1.0 / st.iterations as f64);
             let tail = (st.history[m.saturating_sub(6)] / st.history[m - 1]).powf(1.0 / 5.0);
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {n}^3 | {} | {mean:.1} | {tail:.1} |",
+                "| {} | {} | {} | {n}^3 | {} | {mean:.1} | {tail:.1} | {solve:.2} | {} |",
                 if ratio > 1.0 {
                     "dense (1000)"
                 } else {
                     "light (1/1000)"
                 },
-                if symmetric { "symmetric" } else { "default" },
+                match cycle {
+                    Cycle::Default => "default",
+                    Cycle::Symmetric => "symmetric",
+                    Cycle::Galerkin => "Galerkin",
+                },
                 match prolongation {
                     Prolongation::Operator => "operator-dependent",
                     Prolongation::Linear => "linear",
                     Prolongation::Constant => "constant",
                 },
-                st.iterations
+                st.iterations,
+                if cycle == Cycle::Galerkin {
+                    format!("{setup:.2}")
+                } else {
+                    "-".into()
+                }
             );
-            if ratio > 1.0 && !symmetric && prolongation == Prolongation::Operator {
-                worst_cut = worst_cut.min(mean);
-                its.push(st.iterations);
+            if ratio > 1.0 && cycle == Cycle::Galerkin {
+                best.push((st.iterations, mean));
             }
         }
     }
+    let worst = best.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
+    let flat = best.iter().all(|b| b.0 == best[0].0);
     let _ = writeln!(
         s,
-        "\nDefault solver, dense sphere: iterations {} from the coarsest to the finest grid; the smallest mean \
-         cut per V-cycle is {worst_cut:.1} (target 10: {}). The operator-dependent prolongation (linear in \
-         h / beta between coarse centres, `flow::multigrid`) is what keeps the symmetric cycle usable at \
-         density jumps; Galerkin coarse operators, K-cycles, more sweeps and SOR were tried and did not \
-         reach 10 either (see `docs/STATUS.md`).\n",
-        its.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" / "),
-        if worst_cut >= 10.0 { "met" } else { "NOT MET" }
+        "\nGalerkin cycle, dense sphere: iterations {} from the coarsest to the finest grid ({}); the smallest \
+         mean cut per V-cycle is {worst:.1} (target 10: {}). The rediscretised cycles need more iterations as the \
+         grid is refined (their coarse levels misplace the density jump, see `docs/STATUS.md`); the Galerkin \
+         cycle costs about three times as much per V-cycle and a setup of one to two solves, so it pays where \
+         the density ratio is large and the operator changes rarely.\n",
+        best.iter().map(|b| b.0.to_string()).collect::<Vec<_>>().join(" / "),
+        if flat { "flat" } else { "not flat" },
+        if worst >= 10.0 && flat { "met" } else { "NOT MET" }
     );
     Ok(())
 }

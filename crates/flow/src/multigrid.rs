@@ -21,14 +21,19 @@
 //! interpolation remain as options). The operator-dependent weights halve the
 //! iterations of the dam-break pressure solves (density ratio 833, 2-D, 32 cells per
 //! column: 10.9 instead of 22.8 per solve) and of a light sphere in a dense fluid
-//! (64^3: 17 instead of 26). Galerkin coarse operators R A P (children's average as R,
-//! 27-point stencils) were tried: with these weights as P they have positive
-//! off-diagonal entries up to 1600 times the diagonal and Gauss-Seidel on them
-//! diverges; with linear P they converge slower than the rediscretised ones (4.0
-//! instead of 6.4 per iteration at 32^3, density ratio 1000). Red-black Gauss-Seidel
-//! smoothing, run in parallel over rows (a colour's cells are independent). A
-//! V-cycle is a good but not symmetric preconditioner, so the outer Krylov method is
-//! flexible CG (Polak-Ribiere beta), which tolerates it.
+//! (64^3: 17 instead of 26). Red-black Gauss-Seidel smoothing, run in parallel over
+//! rows (a colour's cells are independent). A V-cycle is a good but not symmetric
+//! preconditioner, so the outer Krylov method is flexible CG (Polak-Ribiere beta),
+//! which tolerates it.
+//!
+//! Optionally ([`Multigrid::use_galerkin`]) the coarse levels are the variational
+//! operators P^T A P / V of [`crate::galerkin`] instead of rediscretised ones. The
+//! rediscretised levels misplace a density jump by up to a coarse cell, and the cut
+//! per V-cycle then falls as the grid is refined (density ratio 1000 sphere: 9.0 /
+//! 5.5 / 4.4 at 32 / 64 / 128^3); with Galerkin levels it stays at 15.6 / 14.2 / 13.0
+//! (9 iterations at every size). The restriction must then be P^T / V (the symmetric
+//! cycle): Galerkin products with the children's average as R were tried and gave
+//! coarse operators with positive off-diagonals up to 1600 times the diagonal.
 
 use crate::galerkin::Stencil;
 use rayon::prelude::*;
