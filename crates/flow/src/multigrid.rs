@@ -700,8 +700,10 @@ impl Multigrid {
     /// Switches the coarse levels to Galerkin operators P^T A P / V built from the
     /// current prolongation (the symmetric V-cycle is implied: the restriction must be
     /// P^T / V for the coarse correction to be variational). The hierarchy stops at the
-    /// last level whose periodic axes have at least five cells. Set up in O(N): about
-    /// 450 multiply-adds per fine cell for level 1 and 1000 per fine cell for the rest.
+    /// last level whose periodic axes have at least five cells (when level 1 already
+    /// has fewer, the rediscretised levels stay). Call it after choosing the
+    /// prolongation: the coarse operators are built from it. The setup is O(N) and
+    /// costs about one to two solves (see [`crate::galerkin::galerkin`]).
     pub fn use_galerkin(&mut self) {
         self.symmetric = true;
         self.galerkin.clear();
@@ -719,6 +721,10 @@ impl Multigrid {
                 crate::galerkin::galerkin(&self.galerkin[l - 1], &t, c.n, &c.sides)
             };
             self.galerkin.push(st);
+        }
+        if keep == 1 {
+            // not even level 1 can carry a stencil: keep the rediscretised hierarchy
+            return;
         }
         self.levels.truncate(keep);
         self.near.truncate(keep - 1);
