@@ -636,6 +636,30 @@ mod tests {
     }
 
     #[test]
+    fn lagged_galerkin_pressure_multigrid_gives_the_same_dam_break() {
+        // Galerkin coarse levels rebuilt every 10 solves (the fine level is always
+        // current): the pressure is solved to the same tolerance, so the front may
+        // differ only at the solver tolerance, and the solves need fewer iterations.
+        let a = dam_break_with(8, 0.0, true, false).unwrap();
+        let b = dam_break_with(8, 0.0, true, true).unwrap();
+        assert_eq!(a.front.len(), b.front.len());
+        let worst = a
+            .front
+            .iter()
+            .zip(&b.front)
+            .map(|(p, q)| (p.1 - q.1).abs() + (p.0 - q.0).abs())
+            .fold(0.0f64, f64::max);
+        assert!(worst < 1e-6, "fronts differ by {worst:e}");
+        let mean = |v: &[usize]| v.iter().sum::<usize>() as f64 / v.len() as f64;
+        let (ia, ib) = (mean(&a.poisson_iterations), mean(&b.poisson_iterations));
+        assert!(
+            ib < ia,
+            "Galerkin {ib:.2} vs rediscretised {ia:.2} iterations"
+        );
+        assert!(b.volume_drift.abs() < 1e-10, "{}", b.volume_drift);
+    }
+
+    #[test]
     fn dam_break_conserves_liquid_volume() {
         // The two-phase path at density ratio 833: stable, volume conserved to 1e-10.
         // Its front accuracy is reported by `capsim validate`, not asserted (it does not

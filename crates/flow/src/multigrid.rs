@@ -668,15 +668,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 impl Multigrid {
     /// Builds the hierarchy from the finest level.
     pub fn new(fine: Level) -> Self {
-        let singular =
-            !fine.sides.contains(&Side::Dirichlet) && fine.diag.iter().all(|d| *d == 0.0);
-        let inactive: Vec<usize> = fine
-            .d
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| **d <= 0.0)
-            .map(|(i, _)| i)
-            .collect();
+        let (singular, inactive) = Self::null_space(&fine);
         let mut levels = vec![fine];
         while let Some(c) = levels.last().unwrap().coarsen() {
             levels.push(c);
@@ -729,6 +721,36 @@ impl Multigrid {
         self.levels.truncate(keep);
         self.near.truncate(keep - 1);
         self.galerkin.truncate(keep - 1);
+    }
+
+    /// Replaces the fine operator and keeps the coarse levels (a lagged hierarchy:
+    /// still a symmetric positive definite preconditioner when the coarse levels are
+    /// Galerkin operators of an earlier fine operator). Refused (false) when the grid
+    /// or the boundary sides differ, or when the coarse levels are not Galerkin ones
+    /// (rediscretised levels are cheap to rebuild).
+    pub fn replace_fine(&mut self, fine: Level) -> bool {
+        let old = &self.levels[0];
+        if !self.is_galerkin() || fine.n != old.n || fine.sides != old.sides {
+            return false;
+        }
+        (self.singular, self.inactive) = Self::null_space(&fine);
+        self.levels[0] = fine;
+        true
+    }
+
+    /// Whether the fine problem is singular (no Dirichlet side, no diagonal term), and
+    /// its cells with an empty row.
+    fn null_space(fine: &Level) -> (bool, Vec<usize>) {
+        let singular =
+            !fine.sides.contains(&Side::Dirichlet) && fine.diag.iter().all(|d| *d == 0.0);
+        let inactive = fine
+            .d
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| **d <= 0.0)
+            .map(|(i, _)| i)
+            .collect();
+        (singular, inactive)
     }
 
     /// Whether the coarse levels are Galerkin operators.

@@ -43,9 +43,19 @@ pub struct StepControl {
     pub symmetric_multigrid: bool,
     /// Galerkin coarse operators P^T A P in the pressure multigrid (implies the
     /// symmetric V-cycle): fewer V-cycles at large density ratios (density ratio
-    /// 1000 sphere: 9 instead of 14-15 at 64-128^3), at about three times the cost
-    /// per V-cycle and a setup of one to two solves at every density change.
+    /// 1000 sphere: 9 instead of 14-15 at 64-128^3), at about twice the cost per
+    /// V-cycle and a setup of about 1.5 solves, repeated as `galerkin_rebuild_every`
+    /// says. In the 2-D dam break (64^2, 128^2) it takes as long as the default: 7
+    /// instead of 10-11 iterations per solve, each dearer; it pays in 3-D at large
+    /// density ratios, where the default's iterations grow with the grid.
     pub galerkin_multigrid: bool,
+    /// With `galerkin_multigrid`: most pressure solves between rebuilds of the
+    /// Galerkin coarse levels. In between, a new operator replaces only the fine level
+    /// (the coarse levels lag, which keeps the V-cycle a valid symmetric
+    /// preconditioner, only a less exact one); a solve that needs more than two
+    /// iterations beyond the one after the last rebuild triggers a rebuild. 1 rebuilds
+    /// at every change.
+    pub galerkin_rebuild_every: usize,
     /// Treat viscosity implicitly (backward Euler in each stage): removes the viscous
     /// step limit; first order in time for the viscous term.
     pub implicit_viscosity: bool,
@@ -61,6 +71,7 @@ impl Default for StepControl {
             implicit_viscosity: false,
             symmetric_multigrid: false,
             galerkin_multigrid: false,
+            galerkin_rebuild_every: 10,
         }
     }
 }
@@ -114,6 +125,9 @@ pub struct Solver {
     /// Step control.
     pub control: StepControl,
     pub(crate) mg: Multigrid,
+    /// Lagged Galerkin hierarchy: solves since its last rebuild, and the iterations of
+    /// the first solve after it (None until that solve).
+    mg_lag: (usize, Option<usize>),
     /// Statistics of the last pressure solve.
     pub last_solve: SolveStats,
     /// Two-phase state (None: single phase with `fluid`).
@@ -171,6 +185,7 @@ impl Solver {
             t: 0.0,
             control: StepControl::default(),
             mg,
+            mg_lag: (0, None),
             last_solve: SolveStats::default(),
             two_phase: None,
             advection: Advection::Central,
@@ -375,11 +390,25 @@ impl Solver {
 
     /// Rebuilds the pressure multigrid from the current face densities and open
     /// areas, with the V-cycle the step control asks for.
+    /// With lagged Galerkin levels (`galerkin_rebuild_every` > 1) only the fine level
+    /// is replaced while the lag is short and the iterations have not grown.
     pub(crate) fn rebuild_mg(&mut self) {
-        self.mg = Self::build_mg(&self.grid, &self.bc, &self.poisson_open(), &self.face_rho);
+        let open = self.poisson_open();
+        if self.control.galerkin_multigrid && self.mg.is_galerkin() {
+            let (since, fresh) = self.mg_lag;
+            let grown = fresh.is_some_and(|f| self.last_solve.iterations > f + 2);
+            if since < self.control.galerkin_rebuild_every && !grown {
+                let fine = Self::fine_level(&self.grid, &self.bc, &open, &self.face_rho);
+                if self.mg.replace_fine(fine) {
+                    return;
+                }
+            }
+        }
+        self.mg = Self::build_mg(&self.grid, &self.bc, &open, &self.face_rho);
         self.mg.symmetric = self.control.symmetric_multigrid;
         if self.control.galerkin_multigrid {
             self.mg.use_galerkin();
+            self.mg_lag = (0, None);
         }
     }
 
@@ -389,6 +418,11 @@ impl Solver {
         open: &FaceFields,
         rho: &FaceFields,
     ) -> Multigrid {
+        Multigrid::new(Self::fine_level(g, bc, open, rho))
+    }
+
+    /// The projection's operator on the grid: face coefficients open / rho.
+    fn fine_level(g: &Grid, bc: &[Bc; 6], open: &FaceFields, rho: &FaceFields) -> Level {
         let b =
             |o: &Vec<f64>, r: &Vec<f64>| o.iter().zip(r).map(|(o, r)| o / r).collect::<Vec<f64>>();
         let beta = [
@@ -408,13 +442,7 @@ impl Solver {
             bc[4].pressure_side(),
             bc[5].pressure_side(),
         ];
-        Multigrid::new(Level::new(
-            [g.nx, g.ny, g.nz],
-            g.h,
-            beta,
-            vec![0.0; g.cells()],
-            sides,
-        ))
+        Level::new([g.nx, g.ny, g.nz], g.h, beta, vec![0.0; g.cells()], sides)
     }
 
     pub(crate) fn dims(&self) -> usize {
@@ -1011,6 +1039,10 @@ impl Solver {
         let b: Vec<f64> = div.iter().map(|d| -d / dt).collect();
         let mut phi = vec![0.0; self.p.len()];
         self.last_solve = self.mg.solve(&mut phi, &b, self.control.poisson_tol, 200)?;
+        if self.mg.is_galerkin() {
+            self.mg_lag.0 += 1;
+            self.mg_lag.1.get_or_insert(self.last_solve.iterations);
+        }
         self.subtract_gradient(v, &phi, dt);
         for (p, f) in self.p.iter_mut().zip(&phi) {
             *p += f;
