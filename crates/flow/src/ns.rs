@@ -45,9 +45,10 @@ pub struct StepControl {
     /// symmetric V-cycle): fewer V-cycles at large density ratios (density ratio
     /// 1000 sphere: 9 instead of 14-15 at 64-128^3), at about twice the cost per
     /// V-cycle and a setup of about 1.5 solves, repeated as `galerkin_rebuild_every`
-    /// says. In the 2-D dam break (64^2, 128^2) it takes as long as the default: 7
-    /// instead of 10-11 iterations per solve, each dearer; it pays in 3-D at large
-    /// density ratios, where the default's iterations grow with the grid.
+    /// says. Measured wall times are not better than the default's yet: 2-D dam break
+    /// (64^2, 128^2) 7 instead of 10-11 iterations per solve in about the same time;
+    /// 3-D column collapse (example `collapse3d`) 8.4 / 9.0 instead of 12.1 / 13.6
+    /// iterations at 64 / 128^3, 10-25 % longer runs.
     pub galerkin_multigrid: bool,
     /// With `galerkin_multigrid`: most pressure solves between rebuilds of the
     /// Galerkin coarse levels. In between, a new operator replaces only the fine level
