@@ -26,32 +26,27 @@ pub fn flow_bench(threads: usize, sizes: &[usize]) -> Result<Vec<String>> {
     pool.install(|| -> Result<Vec<String>> {
         let mut lines = Vec::new();
         for &n in sizes {
-            let (mg, b) = flow::cases::density_ratio_poisson(n);
-            let mut p = vec![0.0; b.len()];
-            let t = Instant::now();
-            let s = mg.solve(&mut p, &b, 1e-10, 100)?;
-            let dt = t.elapsed().as_secs_f64();
-            let factor = (s.history[0] / s.history.last().unwrap()).powf(1.0 / s.iterations as f64);
-            let pts = (n * n * n * s.iterations) as f64 / dt / threads as f64;
-            lines.push(format!(
-                "multigrid-PCG {n}^3, rho ratio 1000, {threads} thread(s): {} iterations to 1e-10, mean cut {factor:.1}/iteration, {dt:.2} s, {pts:.2e} points/s/core/V-cycle",
-                s.iterations
-            ));
-            // the same problem with Galerkin coarse levels (setup timed apart)
-            let (mut mg, b) = flow::cases::density_ratio_poisson(n);
-            let t = Instant::now();
-            mg.use_galerkin();
-            let setup = t.elapsed().as_secs_f64();
-            let mut p = vec![0.0; b.len()];
-            let t = Instant::now();
-            let s = mg.solve(&mut p, &b, 1e-10, 100)?;
-            let dt = t.elapsed().as_secs_f64();
-            let factor = (s.history[0] / s.history.last().unwrap()).powf(1.0 / s.iterations as f64);
-            let pts = (n * n * n * s.iterations) as f64 / dt / threads as f64;
-            lines.push(format!(
-                "multigrid-PCG with Galerkin coarse levels {n}^3, rho ratio 1000, {threads} thread(s): {} iterations to 1e-10, mean cut {factor:.1}/iteration, {dt:.2} s + {setup:.2} s setup, {pts:.2e} points/s/core/V-cycle",
-                s.iterations
-            ));
+            // rediscretised coarse levels, then Galerkin ones (setup timed apart)
+            for galerkin in [false, true] {
+                let (mut mg, b) = flow::cases::density_ratio_poisson(n);
+                let t = Instant::now();
+                if galerkin {
+                    mg.use_galerkin();
+                }
+                let setup = t.elapsed().as_secs_f64();
+                let mut p = vec![0.0; b.len()];
+                let t = Instant::now();
+                let s = mg.solve(&mut p, &b, 1e-10, 100)?;
+                let dt = t.elapsed().as_secs_f64();
+                let factor = (s.history[0] / s.history.last().unwrap()).powf(1.0 / s.iterations as f64);
+                let pts = (n * n * n * s.iterations) as f64 / dt / threads as f64;
+                lines.push(format!(
+                    "multigrid-PCG{} {n}^3, rho ratio 1000, {threads} thread(s): {} iterations to 1e-10, mean cut {factor:.1}/iteration, {dt:.2} s{}, {pts:.2e} points/s/core/V-cycle",
+                    if galerkin { " with Galerkin coarse levels" } else { "" },
+                    s.iterations,
+                    if galerkin { format!(" + {setup:.2} s setup") } else { String::new() }
+                ));
+            }
         }
         // Whole solver: Taylor-Green 256^2, 10 steps (2 projections each).
         let n = 256;

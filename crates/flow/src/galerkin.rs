@@ -21,7 +21,7 @@
 //! from a copy, which keeps the result deterministic even where a periodic axis whose
 //! length is not a multiple of three brings two cells of one colour together.
 
-use crate::multigrid::{cidx, min_rows, Side};
+use crate::multigrid::{cidx, min_rows, SharedMut, Side};
 use rayon::prelude::*;
 
 /// The full (2w+1)^d layout of stencil offsets, w = 2 on coarsened axes.
@@ -89,18 +89,6 @@ pub struct Stencil {
     /// Whether the 3^d colouring separates every coupled pair (false only on a
     /// periodic axis whose length is not a multiple of three).
     proper: bool,
-}
-
-/// Raw pointer shared by the in-place colour sweeps (see [`Stencil::smooth`]).
-#[derive(Clone, Copy)]
-struct SharedMut(*mut f64);
-unsafe impl Send for SharedMut {}
-unsafe impl Sync for SharedMut {}
-
-impl SharedMut {
-    fn get(&self) -> *mut f64 {
-        self.0
-    }
 }
 
 impl Stencil {
@@ -370,6 +358,17 @@ impl Rows for Stencil {
     }
 }
 
+/// The two pairs of [`Interpolation::weights`] with a repeated coarse cell (at a
+/// boundary) summed into the first and the second's weight zeroed.
+#[inline]
+fn merged(w: [(usize, f64); 2]) -> [(usize, f64); 2] {
+    if w[0].0 == w[1].0 {
+        [(w[0].0, w[0].1 + w[1].1), (w[1].0, 0.0)]
+    } else {
+        w
+    }
+}
+
 /// Smallest periodic image of a coarse offset along an axis of length m.
 #[inline]
 fn min_image(d: isize, m: usize, per: bool) -> isize {
@@ -555,28 +554,17 @@ pub fn galerkin<R: Rows, P: Interpolation>(
                             if w_slab == 0.0 {
                                 continue;
                             }
-                            let wu = p.weights(ua, idx);
-                            let wv = p.weights(va, idx);
+                            let wu = merged(p.weights(ua, idx));
+                            let wv = merged(p.weights(va, idx));
                             let src = &bmat[at * bm..][..bm];
-                            for (qv, &(cv, av)) in wv.iter().enumerate() {
-                                // a repeated pair (same coarse cell) was summed into the first
-                                if av == 0.0 || (qv == 1 && wv[0].0 == cv) {
+                            for &(cv, av) in &wv {
+                                if av == 0.0 {
                                     continue;
                                 }
-                                let av = if qv == 0 && wv[1].0 == cv {
-                                    av + wv[1].1
-                                } else {
-                                    av
-                                };
-                                for (qu, &(cu, au)) in wu.iter().enumerate() {
-                                    if au == 0.0 || (qu == 1 && wu[0].0 == cu) {
+                                for &(cu, au) in &wu {
+                                    if au == 0.0 {
                                         continue;
                                     }
-                                    let au = if qu == 0 && wu[1].0 == cu {
-                                        au + wu[1].1
-                                    } else {
-                                        au
-                                    };
                                     let mut big = [0usize; 3];
                                     big[sa] = ks;
                                     big[ua] = cu;

@@ -90,13 +90,13 @@ fn fidx(n: &[usize; 3], a: usize, i: usize, j: usize, k: usize) -> usize {
 /// Raw pointer shared by the red-black sweeps: cells of one colour are written by
 /// one thread each and read no other cell of that colour.
 #[derive(Clone, Copy)]
-struct SharedMut(*mut f64);
+pub(crate) struct SharedMut(pub(crate) *mut f64);
 unsafe impl Send for SharedMut {}
 unsafe impl Sync for SharedMut {}
 
 impl SharedMut {
     /// The pointer (a method, so that closures capture the whole Send wrapper).
-    fn get(&self) -> *mut f64 {
+    pub(crate) fn get(&self) -> *mut f64 {
         self.0
     }
 }
@@ -899,15 +899,20 @@ impl Multigrid {
         }
         let mut r = vec![0.0; lev.cells()];
         lev.residual(x, b, &mut r);
-        let c = &self.levels[l + 1];
-        let mut rc = vec![0.0; c.cells()];
-        self.restrict(l, &r, &mut rc);
-        let mut ec = vec![0.0; c.cells()];
-        self.vcycle(l + 1, &mut ec, &rc);
-        self.prolong_add(l, &ec, x);
+        self.coarse_correction(l, &r, x);
         for s in 0..sweeps {
             lev.smooth(x, b, 1 - s % 2);
         }
+    }
+
+    /// x += P e, with e from one V-cycle on level l + 1 for the restricted residual r.
+    fn coarse_correction(&self, l: usize, r: &[f64], x: &mut [f64]) {
+        let c = &self.levels[l + 1];
+        let mut rc = vec![0.0; c.cells()];
+        self.restrict(l, r, &mut rc);
+        let mut ec = vec![0.0; c.cells()];
+        self.vcycle(l + 1, &mut ec, &rc);
+        self.prolong_add(l, &ec, x);
     }
 
     /// The V-cycle below level 0 with Galerkin operators: forward multicolour
@@ -927,12 +932,7 @@ impl Multigrid {
         }
         let mut r = vec![0.0; op.cells()];
         op.residual(x, b, &mut r);
-        let c = &self.levels[l + 1];
-        let mut rc = vec![0.0; c.cells()];
-        self.restrict(l, &r, &mut rc);
-        let mut ec = vec![0.0; c.cells()];
-        self.vcycle(l + 1, &mut ec, &rc);
-        self.prolong_add(l, &ec, x);
+        self.coarse_correction(l, &r, x);
         for _ in 0..self.sweeps {
             op.smooth(x, b, true, &mut scratch);
         }
