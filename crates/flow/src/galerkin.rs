@@ -460,6 +460,7 @@ pub fn galerkin<R: Rows, P: Interpolation>(
     // coarse cell either way, a wider one two
     let bl = Layout::with_half_width(nc, if fine.reach() <= 1 { 1 } else { 2 });
     let bm = bl.size();
+    let reach = fine.reach();
     let (b0, b01) = (bl.span[0], bl.span[0] * bl.span[1]);
     // slab axis and the two in-slab axes
     let sa = if n[2] > 1 { 2 } else { 1 };
@@ -484,9 +485,51 @@ pub fn galerkin<R: Rows, P: Interpolation>(
     full.par_chunks_mut(slab_cells * m)
         .enumerate()
         .for_each_init(
-            || (Vec::new(), Vec::new(), Vec::new()),
-            |(bmat, row, bbox), (ks, out)| {
+            || {
+                (
+                    Vec::new(),
+                    Vec::new(),
+                    Vec::new(),
+                    Vec::new(),
+                    vec![usize::MAX; n[sa]],
+                )
+            },
+            |(bmat, row, bbox, wtab, slot), (ks, out)| {
                 let planes = support(sa, ks, &n, &r, &per);
+                // interpolation weights of every fine cell these planes' rows reach,
+                // looked up once per slab instead of once per row entry
+                let mut ext: Vec<usize> = Vec::with_capacity(planes.len() + 2 * reach);
+                for &fk in &planes {
+                    for d in -(reach as isize)..=reach as isize {
+                        let m = n[sa] as isize;
+                        let q = fk as isize + d;
+                        let q = if per[sa] {
+                            q.rem_euclid(m)
+                        } else if q < 0 || q >= m {
+                            continue;
+                        } else {
+                            q
+                        } as usize;
+                        if !ext.contains(&q) {
+                            ext.push(q);
+                        }
+                    }
+                }
+                slot.iter_mut().for_each(|v| *v = usize::MAX);
+                wtab.clear();
+                for (q, &fk) in ext.iter().enumerate() {
+                    slot[fk] = q;
+                    for fv in 0..n[va] {
+                        for fu in 0..n[ua] {
+                            let mut idx = [0usize; 3];
+                            idx[sa] = fk;
+                            idx[ua] = fu;
+                            idx[va] = fv;
+                            wtab.push([p.weights(0, idx), p.weights(1, idx), p.weights(2, idx)]);
+                        }
+                    }
+                }
+                let weights_of = |f: [usize; 3]| &wtab[slot[f[sa]] * plane + f[ua] + n[ua] * f[va]];
                 // B rows of the fine cells in these planes (the buffer is reused: fresh
                 // pages for every slab cost more than the arithmetic)
                 bmat.clear();
@@ -506,10 +549,11 @@ pub fn galerkin<R: Rows, P: Interpolation>(
                             let bb = &mut bbox[at];
                             fine.row(idx, row);
                             for &(fj, aij) in row.iter() {
+                                let wj = weights_of(fj);
                                 let c = [
-                                    components(p.weights(0, fj), own(0, idx[0]), 0, &nc, &per, &bl),
-                                    components(p.weights(1, fj), own(1, idx[1]), 1, &nc, &per, &bl),
-                                    components(p.weights(2, fj), own(2, idx[2]), 2, &nc, &per, &bl),
+                                    components(wj[0], own(0, idx[0]), 0, &nc, &per, &bl),
+                                    components(wj[1], own(1, idx[1]), 1, &nc, &per, &bl),
+                                    components(wj[2], own(2, idx[2]), 2, &nc, &per, &bl),
                                 ];
                                 for (a, ca) in c.iter().enumerate() {
                                     for &(comp, w) in ca {
@@ -548,14 +592,15 @@ pub fn galerkin<R: Rows, P: Interpolation>(
                             idx[sa] = fk;
                             idx[ua] = fu;
                             idx[va] = fv;
-                            let ws = p.weights(sa, idx);
+                            let wi = weights_of(idx);
                             // both pairs may name the same coarse cell (a boundary)
-                            let w_slab: f64 = ws.iter().filter(|q| q.0 == ks).map(|q| q.1).sum();
+                            let w_slab: f64 =
+                                wi[sa].iter().filter(|q| q.0 == ks).map(|q| q.1).sum();
                             if w_slab == 0.0 {
                                 continue;
                             }
-                            let wu = merged(p.weights(ua, idx));
-                            let wv = merged(p.weights(va, idx));
+                            let wu = merged(wi[ua]);
+                            let wv = merged(wi[va]);
                             let src = &bmat[at * bm..][..bm];
                             for &(cv, av) in &wv {
                                 if av == 0.0 {
