@@ -636,6 +636,24 @@ mod tests {
     }
 
     #[test]
+    fn a_two_phase_run_gives_the_same_bits_on_one_and_two_threads() {
+        // Determinism end to end: no thread-count dependence in the two-phase step (a
+        // small grid, one reduction chunk: this catches races and order-dependent
+        // updates; the rounding of chunked reductions is the multigrid test's).
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| dam_break(8, 0.0).unwrap())
+        };
+        let (a, b) = (run(1), run(2));
+        assert_eq!(a.front, b.front);
+        assert_eq!(a.volume_drift.to_bits(), b.volume_drift.to_bits());
+        assert_eq!(a.poisson_iterations, b.poisson_iterations);
+    }
+
+    #[test]
     fn lagged_galerkin_pressure_multigrid_gives_the_same_dam_break() {
         // Galerkin coarse levels rebuilt every 10 solves (the fine level is always
         // current): the pressure is solved to the same tolerance, so the front may

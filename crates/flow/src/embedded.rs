@@ -81,7 +81,36 @@ pub struct Embedded {
     pub contact_angle: Vec<f64>,
     /// The cells whose solid parts carry the contact angle.
     pub(crate) wetting: crate::wetting::WettingBand,
+    /// Cells within two cells (in every direction) of a cell that is not all fluid:
+    /// where contact lines live. The surface-tension face curvatures are not
+    /// c (1 - c)-weighted there ([`crate::tension::face_force`]).
+    pub(crate) near_solid: Vec<bool>,
     grid: Grid,
+}
+
+/// Cells within `w` cells (Chebyshev distance, z only in 3-D) of a cell whose fluid
+/// fraction is below one.
+fn near_solid(g: &Grid, fluid: &[f64], w: usize) -> Vec<bool> {
+    let n = [g.nx, g.ny, g.nz];
+    let wz = if g.is_2d() { 0 } else { w };
+    let mut out = vec![false; g.cells()];
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                if fluid[g.c(i, j, k)] >= 1.0 {
+                    continue;
+                }
+                for kk in k.saturating_sub(wz)..(k + wz + 1).min(n[2]) {
+                    for jj in j.saturating_sub(w)..(j + w + 1).min(n[1]) {
+                        for ii in i.saturating_sub(w)..(i + w + 1).min(n[0]) {
+                            out[g.c(ii, jj, kk)] = true;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 impl Embedded {
@@ -178,8 +207,10 @@ impl Embedded {
             crossings: Vec::new(),
             contact_angle: Vec::new(),
             wetting: crate::wetting::WettingBand::default(),
+            near_solid: Vec::new(),
             grid: *grid,
         };
+        e.near_solid = near_solid(grid, &e.fractions.cell, 2);
         e.contact_angle = vec![std::f64::consts::FRAC_PI_2; e.bodies.len()];
         e.wetting = crate::wetting::WettingBand::new(grid, &e);
         // Shortley-Weller crossings of every fluid face's stencil, found once.
@@ -490,6 +521,30 @@ fn polygon_centroid(p: &[[f64; 3]], fallback: [f64; 3]) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn contact_line_band_reaches_two_cells_from_a_solid() {
+        // a floor filling rows 0..=2 and a third of row 3 on a 16 x 16 grid: rows 0-5
+        // lie within two cells of a cell that is not all fluid, rows 6 and up do not
+        let g = Grid::new_2d(16, 16, 1.0 / 16.0);
+        let floor = Shape::Box {
+            lo: [-1.0, -1.0, -1.0],
+            hi: [2.0, 3.33 / 16.0, 1.0],
+        };
+        let e = Embedded::new(
+            &g,
+            vec![Body {
+                shape: floor,
+                velocity: [0.0; 3],
+            }],
+            4,
+        );
+        for j in 0..16 {
+            for i in 0..16 {
+                assert_eq!(e.near_solid[g.c(i, j, 0)], j <= 5, "cell ({i}, {j})");
+            }
+        }
+    }
 
     #[test]
     fn pieces_of_a_sphere_close_and_sum_to_its_area() {

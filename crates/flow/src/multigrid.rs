@@ -657,11 +657,28 @@ pub struct Multigrid {
     galerkin: Vec<Stencil>,
 }
 
+/// Chunk length of the deterministic reductions.
+const SUM_CHUNK: usize = 16384;
+
+/// a . b, summed in fixed chunks whose partial sums are added in order: the same
+/// bits on any number of threads (rayon's own `sum` splits the work adaptively, and
+/// its rounding then changes from run to run; a pinned contact line can turn that
+/// into visible differences).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_iter()
-        .with_min_len(16384)
-        .zip(b.par_iter())
-        .map(|(x, y)| x * y)
+    a.par_chunks(SUM_CHUNK)
+        .zip(b.par_chunks(SUM_CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
+        .sum()
+}
+
+/// Sum of v, deterministic like [`dot`].
+fn sum(v: &[f64]) -> f64 {
+    v.par_chunks(SUM_CHUNK)
+        .map(|x| x.iter().sum::<f64>())
+        .collect::<Vec<f64>>()
+        .iter()
         .sum()
 }
 
@@ -944,7 +961,7 @@ impl Multigrid {
         }
         if self.singular {
             let active = (v.len() - self.inactive.len()).max(1);
-            let m = v.par_iter().sum::<f64>() / active as f64;
+            let m = sum(v) / active as f64;
             v.par_iter_mut().for_each(|x| *x -= m);
             for &i in &self.inactive {
                 v[i] = 0.0;
@@ -1084,6 +1101,37 @@ mod tests {
                 "{yax} {xay}"
             );
         }
+    }
+
+    #[test]
+    fn solves_give_the_same_bits_on_one_and_two_threads() {
+        // 256^2 cells: the reductions span several chunks, so an adaptive parallel
+        // sum would round differently with another thread count
+        let n = 256;
+        let h = 1.0 / n as f64;
+        let beta = |x: [f64; 3]| if x[0] < 0.3 && x[1] < 0.5 { 1e-3 } else { 1.0 };
+        let b = noise(n * n, 5);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let lev = Level::from_coefficient([n, n, 1], h, &beta, [Side::Neumann; 6]);
+                    let mut mg = Multigrid::new(lev);
+                    mg.symmetric = true;
+                    let mut p = vec![0.0; n * n];
+                    let st = mg.solve(&mut p, &b, 1e-10, 100).unwrap();
+                    (p, st.history)
+                })
+        };
+        let (a, b) = (run(1), run(2));
+        assert!(a
+            .0
+            .iter()
+            .zip(&b.0)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert_eq!(a.1, b.1);
     }
 
     #[test]

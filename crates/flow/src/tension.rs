@@ -44,9 +44,12 @@
 //! slow drift of liquid that kept the 3-D static drop's currents at 1e-5 after
 //! t = D^2 / mu (5e-7 with the weights, D/h = 25.6). Basilisk keeps curvatures in
 //! interfacial cells only, the limit of this weight. The caller turns the weights off
-//! with embedded bodies (`weighted`): there c carries the ghost liquid of the wetting
-//! condition and the weights pinned a 60 degree drop on an embedded plane at 33
-//! degrees; not yet understood.
+//! (`weighted`) within two cells of an embedded solid: at a contact line the curvature
+//! that drives the line toward its angle sits in nearly empty or full cells, and
+//! weighting it away pinned a 60 degree drop on an embedded plane at 32.5 degrees (from
+//! 30; weights off in the band only, as off everywhere: 60.2). On domain walls the
+//! ghost rows lie outside the grid and the weights do no such harm (contact-angle
+//! case).
 //!
 //! Boundary ghosts mirror the fraction (a 90 degree contact angle on walls and
 //! symmetry planes), wrap on periodic sides, or, on a wall with another contact

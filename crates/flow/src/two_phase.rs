@@ -310,10 +310,15 @@ impl Solver {
                     self.grid.c(lo[0], lo[1], lo[2]),
                     self.grid.c(hi[0], hi[1], hi[2]),
                 );
-                // no c (1 - c) weights with embedded bodies: there c carries the ghost
-                // liquid of the wetting condition, and the weights pinned a 60 degree
-                // drop at 33 degrees on an embedded plane (19.2 cells per R0)
-                let weighted = self.embedded.is_none();
+                // no c (1 - c) weights within two cells of a solid: at a contact line
+                // the curvature that drives the line toward its angle sits in nearly
+                // empty or full cells, and weighting it away pinned a 60 degree drop at
+                // 32.5 degrees on an embedded plane (19.2 cells per R0, from 30; with
+                // the band unweighted: 60.23, as with no weights at all)
+                let weighted = self
+                    .embedded
+                    .as_ref()
+                    .is_none_or(|e| !e.near_solid[cl] && !e.near_solid[chh]);
                 acc += tension::face_force(sigma, h, k, &mat.c, cl, chh, weighted);
             }
             (-dmass / h, acc)
