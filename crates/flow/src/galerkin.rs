@@ -200,33 +200,29 @@ impl Stencil {
         }
     }
 
-    /// y = A x.
-    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+    /// out_c = f(c, (A x)_c) for every cell, in parallel over rows.
+    fn map_rows(&self, x: &[f64], out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
         let n = self.n;
-        y.par_chunks_mut(n[0])
+        out.par_chunks_mut(n[0])
             .with_min_len(self.min_rows())
             .enumerate()
-            .for_each(|(row, yr)| {
+            .for_each(|(row, o)| {
                 let (j, k) = (row % n[1], row / n[1]);
-                for (i, yv) in yr.iter_mut().enumerate() {
-                    *yv = self.row_dot(x, [i, j, k], cidx(&n, i, j, k));
+                for (i, v) in o.iter_mut().enumerate() {
+                    let c = cidx(&n, i, j, k);
+                    *v = f(c, self.row_dot(x, [i, j, k], c));
                 }
             });
     }
 
+    /// y = A x.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.map_rows(x, y, |_, ax| ax);
+    }
+
     /// r = b - A x.
     pub fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
-        let n = self.n;
-        r.par_chunks_mut(n[0])
-            .with_min_len(self.min_rows())
-            .enumerate()
-            .for_each(|(row, rr)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                for (i, rv) in rr.iter_mut().enumerate() {
-                    let c = cidx(&n, i, j, k);
-                    *rv = b[c] - self.row_dot(x, [i, j, k], c);
-                }
-            });
+        self.map_rows(x, r, |c, ax| b[c] - ax);
     }
 
     fn min_rows(&self) -> usize {
