@@ -148,9 +148,10 @@ impl Stencil {
         self.offsets.len()
     }
 
-    /// Neighbour of cell `idx` at offset `o`, wrapped on periodic axes, None outside.
+    /// Indices of the neighbour of cell `idx` at offset `o`, wrapped on periodic axes,
+    /// None outside.
     #[inline]
-    fn neighbour(&self, idx: [usize; 3], o: [isize; 3]) -> Option<usize> {
+    fn neighbour_at(&self, idx: [usize; 3], o: [isize; 3]) -> Option<[usize; 3]> {
         let mut q = [0usize; 3];
         for a in 0..3 {
             let m = self.n[a] as isize;
@@ -163,7 +164,14 @@ impl Stencil {
             }
             q[a] = v as usize;
         }
-        Some(cidx(&self.n, q[0], q[1], q[2]))
+        Some(q)
+    }
+
+    /// Linear index of [`Stencil::neighbour_at`].
+    #[inline]
+    fn neighbour(&self, idx: [usize; 3], o: [isize; 3]) -> Option<usize> {
+        self.neighbour_at(idx, o)
+            .map(|q| cidx(&self.n, q[0], q[1], q[2]))
     }
 
     /// (A x)_c at cell c = idx.
@@ -333,23 +341,12 @@ impl Rows for Stencil {
         out.clear();
         let len = self.offsets.len();
         let c = cidx(&self.n, idx[0], idx[1], idx[2]);
-        'entries: for (v, &o) in self.a[c * len..(c + 1) * len].iter().zip(&self.offsets) {
-            if *v == 0.0 {
-                continue;
-            }
-            let mut q = [0usize; 3];
-            for a in 0..3 {
-                let m = self.n[a] as isize;
-                let mut t = idx[a] as isize + o[a];
-                if t < 0 || t >= m {
-                    if !self.per[a] {
-                        continue 'entries;
-                    }
-                    t = t.rem_euclid(m);
+        for (v, &o) in self.a[c * len..(c + 1) * len].iter().zip(&self.offsets) {
+            if *v != 0.0 {
+                if let Some(q) = self.neighbour_at(idx, o) {
+                    out.push((q, *v));
                 }
-                q[a] = t as usize;
             }
-            out.push((q, *v));
         }
     }
 }
