@@ -389,22 +389,29 @@ impl Solver {
         }
     }
 
-    /// Rebuilds the pressure multigrid from the current face densities and open
-    /// areas, with the V-cycle the step control asks for.
-    /// With lagged Galerkin levels (`galerkin_rebuild_every` > 1) only the fine level
-    /// is replaced while the lag is short and the iterations have not grown.
-    pub(crate) fn rebuild_mg(&mut self) {
-        let open = self.poisson_open();
+    /// Updates the pressure multigrid after the face densities changed: with lagged
+    /// Galerkin levels (`galerkin_rebuild_every` > 1) only the fine level is replaced
+    /// while the lag is short and the iterations have not grown; otherwise a rebuild.
+    pub(crate) fn update_mg(&mut self) {
         if self.control.galerkin_multigrid && self.mg.is_galerkin() {
             let (since, fresh) = self.mg_lag;
             let grown = fresh.is_some_and(|f| self.last_solve.iterations > f + 2);
             if since < self.control.galerkin_rebuild_every && !grown {
+                let open = self.poisson_open();
                 let fine = Self::fine_level(&self.grid, &self.bc, &open, &self.face_rho);
                 if self.mg.replace_fine(fine) {
                     return;
                 }
             }
         }
+        self.rebuild_mg();
+    }
+
+    /// Rebuilds the pressure multigrid from the current face densities and open
+    /// areas, with the V-cycle the step control asks for (after a change of the
+    /// geometry, e.g. new bodies, nothing is lagged).
+    pub(crate) fn rebuild_mg(&mut self) {
+        let open = self.poisson_open();
         self.mg = Self::build_mg(&self.grid, &self.bc, &open, &self.face_rho);
         self.mg.symmetric = self.control.symmetric_multigrid;
         if self.control.galerkin_multigrid {

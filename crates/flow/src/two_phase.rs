@@ -564,7 +564,7 @@ impl Solver {
     /// Uses `rho` as the face density of the projection (rebuilds the multigrid).
     fn set_face_density(&mut self, rho: FaceFields) {
         self.face_rho = rho;
-        self.rebuild_mg();
+        self.update_mg();
     }
 }
 
