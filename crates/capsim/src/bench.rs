@@ -131,7 +131,7 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
     let mut t_sweep = Vec::new();
     for _ in 0..repeats {
         let t = Instant::now();
-        run_sweep(&sf, std::path::Path::new("."), &out)?;
+        run_sweep(&sf, std::path::Path::new("."), &out, &[])?;
         t_sweep.push(t.elapsed().as_secs_f64());
     }
     std::fs::remove_dir_all(&out).ok();

@@ -2,6 +2,7 @@
 //! fluid-filled intestine.
 
 mod bench;
+mod cfd;
 mod coil;
 mod output;
 mod plot;
@@ -39,6 +40,9 @@ enum Command {
         /// Base name of the output files (default: the case file's stem, or "default").
         #[arg(long)]
         name: Option<String>,
+        /// Set a case key, as in the file (repeatable): `--set fluid.model=cfd`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Write the default case, with every key documented, for editing.
     Init {
@@ -51,8 +55,11 @@ enum Command {
     },
     /// Validate a case file and print the derived quantities.
     Check {
-        /// Case file (TOML).
-        case: PathBuf,
+        /// Case file (TOML; default: the embedded baseline).
+        case: Option<PathBuf>,
+        /// Set a case key, as in the file (repeatable): `--set fluid.model=cfd`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Coil force against distance (paper Fig. 3b), compared with the paper's 10.39 mN.
     Coil {
@@ -72,6 +79,9 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Set a case key, as in the file (repeatable): `--set fluid.model=cfd`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Run the validation cases and write the report with its verdicts; exits non-zero
     /// when a target is missed.
@@ -116,14 +126,48 @@ pub fn load_case(path: Option<&Path>) -> Result<Case> {
     }
 }
 
+/// Parses `--set KEY=VALUE` arguments: the value is read as TOML (`30.0`, `true`,
+/// `"cfd"`), and as a bare string when it is not TOML (`cfd`).
+pub fn parse_sets(sets: &[String]) -> Result<Vec<(String, toml::Value)>> {
+    sets.iter()
+        .map(|s| {
+            let Some((k, v)) = s.split_once('=') else {
+                bail!("--set {s}: expected KEY=VALUE, for example --set drive.frequency=20");
+            };
+            let (k, v) = (k.trim(), v.trim());
+            if k.is_empty() {
+                bail!("--set {s}: the key is empty");
+            }
+            let value = format!("v = {v}")
+                .parse::<toml::Table>()
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .unwrap_or_else(|| toml::Value::String(v.to_string()));
+            Ok((k.to_string(), value))
+        })
+        .collect()
+}
+
+/// A case from a file (or the default) with `--set` values applied and checked.
+pub fn load_case_with(path: Option<&Path>, sets: &[String]) -> Result<Case> {
+    let c = load_case(path)?;
+    let sets = parse_sets(sets)?;
+    if sets.is_empty() {
+        return Ok(c);
+    }
+    c.with_values(&sets).context("in the --set values")
+}
+
 /// A progress bar on a terminal, hidden otherwise.
 pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     if std::io::stderr().is_terminal() {
         let pb = ProgressBar::new(len);
         pb.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {elapsed_precise}")
-                .unwrap()
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent}% {elapsed_precise} (ETA {eta_precise})",
+            )
+            .unwrap()
+            .progress_chars("=> "),
         );
         pb.set_message(what.to_string());
         pb
@@ -142,8 +186,13 @@ fn main() {
 
 fn real_main(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Run { case, out, name } => {
-            let c = load_case(case.as_deref())?;
+        Command::Run {
+            case,
+            out,
+            name,
+            set,
+        } => {
+            let c = load_case_with(case.as_deref(), &set)?;
             let name = name.unwrap_or_else(|| {
                 case.as_deref()
                     .and_then(|p| p.file_stem())
@@ -168,11 +217,18 @@ fn real_main(cli: Cli) -> Result<()> {
             output::write_atomic(&path, DEFAULT_CASE.as_bytes())?;
             println!("wrote {}", path.display());
         }
-        Command::Check { case } => {
-            let c = load_case(Some(&case))?;
-            let a = c.assemble()?;
-            println!("{}: valid", case.display());
+        Command::Check { case, set } => {
+            let c = load_case_with(case.as_deref(), &set)?;
+            let a = c.assemble_with(&coupling::external)?;
+            let what = case
+                .as_deref()
+                .map_or("the default case".to_string(), |p| p.display().to_string());
+            println!("{what}: valid");
             println!("{}", serde_json::to_string_pretty(&a.derived)?);
+            if c.fluid.model == capsule::case::FluidKind::Cfd {
+                drop(a);
+                print!("{}", cfd::describe(&c)?);
+            }
         }
         Command::Coil { case, out } => {
             let c = load_case(case.as_deref())?;
@@ -190,14 +246,19 @@ fn real_main(cli: Cli) -> Result<()> {
                 None => validate::run(&out, quick)?,
             }
         }
-        Command::Sweep { which, out, jobs } => {
+        Command::Sweep {
+            which,
+            out,
+            jobs,
+            set,
+        } => {
             if let Some(j) = jobs {
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(j.max(1))
                     .build_global()
                     .ok();
             }
-            sweep::command(&which, &out)?;
+            sweep::command(&which, &out, &parse_sets(&set)?)?;
         }
         Command::Bench { repeats, no_flow } => bench::run(repeats.max(1), !no_flow)?,
     }

@@ -18,7 +18,7 @@ pub struct Finished {
 
 /// Runs a case; `progress` receives the fraction done.
 pub fn run_case(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<Finished> {
-    let (output, derived, fluid) = case.simulate(progress)?;
+    let (output, derived, fluid) = case.simulate_with(progress, &coupling::external)?;
     let summary = Summary::new(case, &derived, &fluid, &output);
     Ok(Finished { summary, output })
 }

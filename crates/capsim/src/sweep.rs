@@ -211,10 +211,27 @@ fn axis_unit(key: &str) -> &'static str {
     }
 }
 
-/// Runs a sweep definition; returns the points.
-pub fn run_sweep(sf: &SweepFile, dir: &Path, out: &Path) -> Result<Vec<Point>> {
-    let base = base_case(sf, dir)?;
+/// Runs a sweep definition, its base case changed by `sets` (`--set`: a key may not
+/// also be an axis of the sweep); returns the points.
+pub fn run_sweep(
+    sf: &SweepFile,
+    dir: &Path,
+    out: &Path,
+    sets: &[(String, toml::Value)],
+) -> Result<Vec<Point>> {
+    let mut base = base_case(sf, dir)?;
     let axes = axes(sf)?;
+    for (k, _) in sets {
+        if axes.iter().any(|a| a.keys.contains(k)) {
+            bail!(
+                "--set {k}: the sweep `{}` varies this key on an axis; drop one of the two",
+                sf.name
+            );
+        }
+    }
+    if !sets.is_empty() {
+        base = base.with_values(sets).context("in the --set values")?;
+    }
     // Cartesian product, last axis fastest.
     let mut coords = vec![vec![]];
     for a in &axes {
@@ -493,7 +510,7 @@ pub fn parse(text: &str, origin: &str) -> Result<SweepFile> {
 }
 
 /// `capsim sweep WHICH`.
-pub fn command(which: &str, out: &Path) -> Result<()> {
+pub fn command(which: &str, out: &Path, sets: &[(String, toml::Value)]) -> Result<()> {
     let names: Vec<&str> = SCENARIOS.iter().map(|s| s.0).collect();
     let list: Vec<(String, String, PathBuf)> = if which == "all" {
         SCENARIOS
@@ -521,7 +538,7 @@ pub fn command(which: &str, out: &Path) -> Result<()> {
     for (origin, text, dir) in list {
         let sf = parse(&text, &origin)?;
         let t = std::time::Instant::now();
-        run_sweep(&sf, &dir, out)?;
+        run_sweep(&sf, &dir, out, sets)?;
         eprintln!("{}: {:.2} s", sf.name, t.elapsed().as_secs_f64());
     }
     Ok(())

@@ -233,6 +233,9 @@ pub enum FluidKind {
     Reduced,
     /// Dry tube.
     None,
+    /// Two-way coupled CFD of the two-phase flow (`[fluid.cfd]`), built by the
+    /// `coupling` crate and handed in through [`Case::assemble_with`].
+    Cfd,
 }
 
 /// `[fluid.reduced]`
@@ -278,6 +281,8 @@ pub struct FluidSpec {
     pub gravity: f64,
     /// Reduced model coefficients.
     pub reduced: ReducedSpec,
+    /// CFD settings (used with `model = "cfd"`).
+    pub cfd: crate::cfd_spec::CfdSpec,
 }
 
 /// `[tube]`
@@ -355,7 +360,14 @@ pub enum CaseError {
     Inconsistent(String),
 }
 
-fn check(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool, unit: &str) -> Result<(), CaseError> {
+pub(crate) fn check(
+    key: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+    unit: &str,
+) -> Result<(), CaseError> {
     let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
     if ok {
         Ok(())
@@ -421,6 +433,9 @@ pub struct Derived {
     pub magnet_natural_frequency: f64,
 }
 
+/// Builds a fluid model this crate does not know (the coupled CFD) for a valid case.
+pub type ExternalFluid = dyn Fn(&Case) -> Result<Box<dyn FluidModel>, CaseError>;
+
 /// The assembled models of a case, ready to run.
 pub struct Assembled {
     /// Rigid-body model.
@@ -463,23 +478,33 @@ impl Case {
     /// Returns a copy with the dotted `key` (for example `drive.frequency`) set to
     /// `value`, validated. Unknown keys are rejected.
     pub fn with_value(&self, key: &str, value: toml::Value) -> Result<Self, CaseError> {
+        self.with_values(&[(key.to_string(), value)])
+    }
+
+    /// Returns a copy with every dotted key of `values` set, validated once at the end
+    /// (so that keys that depend on each other can change together). Unknown keys are
+    /// rejected.
+    pub fn with_values(&self, values: &[(String, toml::Value)]) -> Result<Self, CaseError> {
         let mut root = toml::Value::try_from(self).map_err(|e| CaseError::Parse(e.to_string()))?;
-        let parts: Vec<&str> = key.split('.').collect();
-        let mut node = &mut root;
-        for (i, p) in parts.iter().enumerate() {
-            let table = node
-                .as_table_mut()
-                .ok_or_else(|| CaseError::Parse(format!("unknown key `{key}`")))?;
-            if i + 1 == parts.len() {
-                table.insert((*p).to_string(), value.clone());
-                break;
+        for (key, value) in values {
+            let parts: Vec<&str> = key.split('.').collect();
+            let mut node = &mut root;
+            for (i, p) in parts.iter().enumerate() {
+                let table = node
+                    .as_table_mut()
+                    .ok_or_else(|| CaseError::Parse(format!("unknown key `{key}`")))?;
+                if i + 1 == parts.len() {
+                    table.insert((*p).to_string(), value.clone());
+                    break;
+                }
+                node = table
+                    .get_mut(*p)
+                    .ok_or_else(|| CaseError::Parse(format!("unknown key `{key}`")))?;
             }
-            node = table
-                .get_mut(*p)
-                .ok_or_else(|| CaseError::Parse(format!("unknown key `{key}`")))?;
         }
+        let keys: Vec<&str> = values.iter().map(|(k, _)| k.as_str()).collect();
         let c: Case = root.try_into().map_err(|e: toml::de::Error| {
-            CaseError::Parse(format!("setting `{key}`: {}", e.message()))
+            CaseError::Parse(format!("setting `{}`: {}", keys.join("`, `"), e.message()))
         })?;
         c.validate()?;
         Ok(c)
@@ -870,7 +895,10 @@ impl Case {
         // The capsule must sink.
         let v = shape.volume();
         let vs = shape.submerged_volume(f.coverage * 2.0 * c.radius);
-        let lift = if f.model == FluidKind::Reduced {
+        if f.model == FluidKind::Cfd {
+            f.cfd.validate(self)?;
+        }
+        let lift = if f.model != FluidKind::None {
             f.gravity * (f.density * vs + f.gas_density * (v - vs))
         } else {
             0.0
@@ -884,8 +912,19 @@ impl Case {
         Ok(())
     }
 
-    /// Builds the models. The case must be valid.
+    /// Builds the models. The case must be valid. A case with `fluid.model = "cfd"`
+    /// needs the CFD model from outside this crate: use [`Case::assemble_with`].
     pub fn assemble(&self) -> Result<Assembled, CaseError> {
+        self.assemble_with(&|_case: &Case| {
+            Err(CaseError::Inconsistent(
+                "fluid.model = \"cfd\" is built by the coupling crate (run it with capsim, or give Case::assemble_with the CFD model)".into(),
+            ))
+        })
+    }
+
+    /// Builds the models, taking the fluid model from `external` when the case asks
+    /// for one this crate does not build (`fluid.model = "cfd"`).
+    pub fn assemble_with(&self, external: &ExternalFluid) -> Result<Assembled, CaseError> {
         self.validate()?;
         let shape = self.shape()?;
         let c = &self.capsule;
@@ -920,6 +959,8 @@ impl Case {
                 let coeffs = (rf.c_shear, rf.c_block, rf.ca, rf.linear_drag());
                 (Box::new(rf), coeffs)
             }
+            // the CFD has no closed-form coefficients: reported as null
+            FluidKind::Cfd => (external(self)?, (f64::NAN, f64::NAN, f64::NAN, f64::NAN)),
         };
         let buoyancy = fluid.vertical_force();
         let normal_load = c.total_mass * f.gravity - buoyancy;
@@ -1067,7 +1108,16 @@ impl Case {
         &self,
         progress: &mut dyn FnMut(f64),
     ) -> Result<(crate::simulation::RunOutput, Derived, String), RunError> {
-        let mut a = self.assemble()?;
+        self.simulate_with(progress, &|c: &Case| c.assemble().map(|a| a.fluid))
+    }
+
+    /// [`Case::simulate`] with an external fluid model (see [`Case::assemble_with`]).
+    pub fn simulate_with(
+        &self,
+        progress: &mut dyn FnMut(f64),
+        external: &ExternalFluid,
+    ) -> Result<(crate::simulation::RunOutput, Derived, String), RunError> {
+        let mut a = self.assemble_with(external)?;
         let out = crate::simulation::run(
             &mut a.system,
             a.fluid.as_mut(),

@@ -9,6 +9,7 @@
 //! SI units throughout (m, kg, s, N, Pa, T, A).
 
 pub mod case;
+pub mod cfd_spec;
 pub mod drive;
 pub mod dynamics;
 pub mod fluid;

@@ -171,7 +171,7 @@ pub fn run(dir: &Path, quick: bool) -> Result<()> {
     let mut pts = Vec::new();
     for (name, text) in SCENARIOS {
         let sf = parse(text, name)?;
-        pts.push(run_sweep(&sf, Path::new("."), &figs)?);
+        pts.push(run_sweep(&sf, Path::new("."), &figs, &[])?);
     }
 
     let mut s = Report::new(quick);

@@ -1,0 +1,86 @@
+//! `[fluid.cfd]`: the settings of the coupled CFD fluid model (`fluid.model = "cfd"`),
+//! which the `coupling` crate builds on the flow solver. Checked here with the rest of
+//! the case so that a bad value is refused before anything runs.
+
+use crate::case::{check, Case, CaseError};
+use serde::{Deserialize, Serialize};
+
+/// Largest grid a CFD case may ask for (cells of the half domain): ~3 KB per cell
+/// puts 4e6 cells at ~12 GB.
+pub const MAX_CELLS: f64 = 4e6;
+
+/// `[fluid.cfd]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CfdSpec {
+    /// Cell size [m].
+    pub cell: f64,
+    /// Length of the (periodic) domain along the tube [m].
+    pub length: f64,
+    /// Resolved gap between the capsule and the lumen's bottom [m].
+    pub clearance: f64,
+    /// Longest time between two exchanges of force and motion [s].
+    pub coupling_interval: f64,
+    /// Couplings between two refreshes of the added mass.
+    pub added_mass_every: u32,
+}
+
+impl CfdSpec {
+    /// Cells of the half domain (z >= 0) that the settings give for `case`: the lumen
+    /// with one cell of solid around it.
+    pub fn cells(&self, case: &Case) -> f64 {
+        let lumen = 0.5 * case.tube.inner_diameter - case.wall.thickness;
+        let nx = (self.length / self.cell).round().max(1.0);
+        let ny = (2.0 * lumen / self.cell).ceil() + 2.0;
+        let nz = (lumen / self.cell).ceil() + 1.0;
+        nx * ny * nz
+    }
+
+    /// Range checks; `case` gives the geometry and the drive they depend on.
+    pub(crate) fn validate(&self, case: &Case) -> Result<(), CaseError> {
+        let c = &case.capsule;
+        check("fluid.cfd.cell", self.cell, 1e-4, 4e-3, false, "m")?;
+        let lumen_d = case.tube.inner_diameter - 2.0 * case.wall.thickness;
+        check(
+            "fluid.cfd.length",
+            self.length,
+            c.length + 8.0 * self.cell,
+            case.tube.length,
+            false,
+            "m (the capsule plus 8 cells, at most tube.length)",
+        )?;
+        check(
+            "fluid.cfd.clearance",
+            self.clearance,
+            0.25 * self.cell,
+            (lumen_d - 2.0 * c.radius) - self.cell,
+            false,
+            "m (a quarter cell up to the lumen's free height less a cell)",
+        )?;
+        let period = 1.0 / case.drive.frequency;
+        check(
+            "fluid.cfd.coupling_interval",
+            self.coupling_interval,
+            0.0,
+            0.1 * period,
+            true,
+            "s (at most a tenth of the drive period)",
+        )?;
+        check(
+            "fluid.cfd.added_mass_every",
+            self.added_mass_every as f64,
+            1.0,
+            1e6,
+            false,
+            "",
+        )?;
+        let n = self.cells(case);
+        if n > MAX_CELLS {
+            return Err(CaseError::Inconsistent(format!(
+                "fluid.cfd.cell = {} with fluid.cfd.length = {} gives {n:.3e} cells; at most {MAX_CELLS:.0e} (about 3 KB each)",
+                self.cell, self.length
+            )));
+        }
+        Ok(())
+    }
+}

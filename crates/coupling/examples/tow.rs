@@ -1,0 +1,87 @@
+//! The capsule towed at a constant speed through the half-filled tube (issue 13's
+//! towed capsule): `cargo run --release -p coupling --example tow [CELL] [T_END] [DEPTH] [U]`.
+//! Prints the force, the added mass, the largest air and liquid speed and the liquid
+//! volume drift.
+use capsule::fluid::{FluidModel, ShellMotion};
+use coupling::{CfdFluid, CfdSettings, TubeProblem};
+use flow::Fluid;
+
+fn main() {
+    let arg = |i: usize, d: f64| {
+        std::env::args()
+            .nth(i)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (cell, t_end, depth, u) = (arg(1, 2e-3), arg(2, 0.02), arg(3, 5.5e-3), arg(4, 3.5e-3));
+    let p = TubeProblem {
+        capsule_radius: 5.5e-3,
+        cylinder_length: 15e-3,
+        end_semi_axis: 5.5e-3,
+        lumen_radius: 12e-3,
+        depth,
+        liquid: Fluid {
+            rho: 1060.0,
+            mu: 0.3,
+        },
+        gas: Fluid {
+            rho: 1.25,
+            mu: 1.8e-5,
+        },
+        sigma: 0.07275,
+        gravity: 9.81,
+    };
+    let s = CfdSettings {
+        cell,
+        length: arg(5, 0.08),
+        clearance: arg(6, 1e-3),
+        coupling_interval: 5e-4,
+        added_mass_every: 10,
+    };
+    let t = std::time::Instant::now();
+    let mut f = CfdFluid::new(p, s).expect("builds");
+    let g = f.layout().grid;
+    println!(
+        "grid {}x{}x{} = {} cells, built in {:.2} s; m_a {:.4e} kg, F_y {:.4e} N, dt {:.3e}",
+        g.nx,
+        g.ny,
+        g.nz,
+        g.cells(),
+        t.elapsed().as_secs_f64(),
+        f.added_mass(),
+        f.vertical_force(),
+        f.stable_dt()
+    );
+    let vol0 = f.solver().two_phase.as_ref().map(|tp| tp.vof.volume());
+    let mut t0 = 0.0;
+    let t = std::time::Instant::now();
+    while t0 < t_end - 1e-12 {
+        let t1 = (t0 + s.coupling_interval).min(t_end);
+        // tow: the speed ramps up over the first coupling, then stays
+        let (uu, a) = if t0 == 0.0 {
+            (u, u / (t1 - t0))
+        } else {
+            (u, 0.0)
+        };
+        f.advance(&ShellMotion {
+            t0,
+            t1,
+            x: u * t1,
+            u: uu,
+            a,
+        })
+        .expect("advances");
+        t0 = t1;
+        if f.stats().couplings.is_multiple_of(10) || t0 >= t_end - 1e-12 {
+            let p = f.surface_pressure(u, 0.0).unwrap();
+            let st = f.stats();
+            let drift =
+                vol0.map(|v0| f.solver().two_phase.as_ref().unwrap().vof.volume() / v0 - 1.0);
+            println!(
+                "t {t0:.4} F0 {:.4e} N (visc {:.3e}) m_a {:.4e} F_y {:.4e} p_max {:.1} p_mean {:.1} Pa max|u| {:.3e} steps {} drift {:?} {:.2} s",
+                f.axial_force(u), f.breakdown(u).shear, f.added_mass(), f.vertical_force(), p.max, p.mean,
+                f.solver().max_face_speed(), st.steps, drift, t.elapsed().as_secs_f64()
+            );
+        }
+    }
+}

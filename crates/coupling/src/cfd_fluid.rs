@@ -1,0 +1,248 @@
+//! [`CfdFluid`]: the capsule's fluid force from the two-phase flow solver, two-way
+//! coupled through [`capsule::fluid::FluidModel`].
+//!
+//! **Coupling without the added-mass trap** (NUMERICS brief). The axial fluid force is
+//! split as F_x = F_0 - m_a a. The added mass m_a comes from one projection of a unit
+//! impulsive acceleration on the current density field ([`flow::Solver::added_mass`]),
+//! refreshed every `added_mass_every` couplings as the interface moves; the rigid-body
+//! integrator carries it on its left-hand side, so a shell lighter than the liquid it
+//! displaces stays stable. Over a coupling interval [t0, t1] the capsule model hands
+//! over the shell's motion (velocity u1 at t1, mean acceleration a); the flow is
+//! advanced in the shell's frame with the tube wall at -u(t) = -(u0 + a (t - t0)) and
+//! the body force -a along x. The force it then feels, F_flow, contains the reaction
+//! to that acceleration, -m_a a, so
+//!
+//!   F_0 = F_flow + m_a a,
+//!
+//! which the integrator uses, constant, over the next interval (explicit in the
+//! viscous and pressure drag: stable while the interval is short against the shell's
+//! viscous time (m + m_a) / c; the capsule model's integrator sees the added mass
+//! implicitly).
+//!
+//! Forces, volumes and masses on the half domain are doubled (mid-plane symmetry).
+
+use crate::domain::{CfdSettings, Layout, TubeProblem, CAPSULE, TUBE};
+use capsule::fluid::{FluidError, FluidModel, ForceBreakdown, ShellMotion, SurfacePressure};
+use flow::{Axis, FlowError, Solver};
+
+/// Largest flow speed \[m/s\] a capsule run may reach before it is called diverged
+/// (the capsule moves at mm/s to cm/s; a flow at 100 m/s is a numerical failure).
+pub const SPEED_LIMIT: f64 = 100.0;
+
+/// Counters of the flow's work, for reports and estimates.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CfdStats {
+    /// Flow steps taken.
+    pub steps: usize,
+    /// Couplings done.
+    pub couplings: usize,
+    /// Largest face speed seen \[m/s\].
+    pub max_speed: f64,
+}
+
+/// The CFD fluid model. See the module docs.
+pub struct CfdFluid {
+    solver: Solver,
+    layout: Layout,
+    problem: TubeProblem,
+    settings: CfdSettings,
+    /// Added mass (whole capsule) \[kg\].
+    m_a: f64,
+    /// F_0 (whole capsule) \[N\].
+    f0: f64,
+    /// Last flow force split into pressure and viscous parts \[N\].
+    last_pressure: f64,
+    last_viscous: f64,
+    /// Vertical force (whole capsule) \[N\].
+    fy: f64,
+    /// Surface pressure, gauge to the gas (or to the tube's top when full) \[Pa\].
+    p_surface: SurfacePressure,
+    stats: CfdStats,
+}
+
+fn flow_error(t: f64, e: FlowError) -> FluidError {
+    FluidError {
+        t,
+        reason: format!("CFD: {e}"),
+    }
+}
+
+impl CfdFluid {
+    /// Builds the flow in the capsule's frame, at rest under gravity: the pressure of a
+    /// first, very short step gives the hydrostatic vertical force; the added mass is
+    /// solved on the initial density field.
+    pub fn new(problem: TubeProblem, settings: CfdSettings) -> Result<Self, FlowError> {
+        let layout = Layout::new(&problem, &settings);
+        let mut solver = layout.solver(&problem)?;
+        let mut me = Self {
+            solver: {
+                let dt = solver.stable_dt().min(1e-6);
+                solver.step(dt)?;
+                solver
+            },
+            layout,
+            problem,
+            settings,
+            m_a: 0.0,
+            f0: 0.0,
+            last_pressure: 0.0,
+            last_viscous: 0.0,
+            fy: 0.0,
+            p_surface: SurfacePressure::default(),
+            stats: CfdStats::default(),
+        };
+        me.m_a = me.solve_added_mass()?;
+        me.read_loads(0.0);
+        Ok(me)
+    }
+
+    /// The flow solver (for pictures and field output).
+    pub fn solver(&self) -> &Solver {
+        &self.solver
+    }
+
+    /// Where the solids and the liquid lie.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> CfdStats {
+        self.stats
+    }
+
+    /// Cells of the (half) grid.
+    pub fn cells(&self) -> usize {
+        self.layout.grid.cells()
+    }
+
+    fn solve_added_mass(&mut self) -> Result<f64, FlowError> {
+        Ok(2.0 * self.solver.added_mass(CAPSULE, Axis::X)?[0])
+    }
+
+    /// Pressure of the gas (or of the tube's top when full) at the domain's end,
+    /// the gauge of the surface pressures.
+    fn reference_pressure(&self) -> f64 {
+        let h = self.layout.grid.h;
+        let top = self.layout.axis_y + self.problem.lumen_radius - 1.5 * h;
+        self.solver.pressure_interpolated([0.5 * h, top, 0.5 * h])
+    }
+
+    /// Reads the loads of the current flow; `a` is the acceleration the flow felt.
+    fn read_loads(&mut self, a: f64) {
+        let forces = self.solver.body_forces([0.0; 3]);
+        let b = forces[CAPSULE.0];
+        self.last_pressure = 2.0 * b.pressure[0];
+        self.last_viscous = 2.0 * b.viscous[0];
+        let f_flow = self.last_pressure + self.last_viscous;
+        self.f0 = f_flow + self.m_a * a;
+        self.fy = 2.0 * (b.pressure[1] + b.viscous[1]);
+        let p_ref = self.reference_pressure();
+        self.p_surface = SurfacePressure {
+            max: b.p_max - p_ref,
+            mean: b.p_mean - p_ref,
+        };
+    }
+
+    /// The largest stable flow step now \[s\].
+    pub fn stable_dt(&self) -> f64 {
+        self.solver.stable_dt()
+    }
+
+    /// Advances the flow from t0 to t1 with the shell at velocity u0 + a (t - t0)
+    /// (sub-steps no longer than the flow's stable step).
+    fn advance_flow(&mut self, m: &ShellMotion) -> Result<(), FluidError> {
+        let (t0, t1) = (m.t0, m.t1);
+        let u0 = m.u - m.a * (t1 - t0);
+        self.solver.body = [-m.a, -self.problem.gravity, 0.0];
+        let mut t = t0;
+        while t < t1 - 1e-12 * t1.max(1.0) {
+            let dt = self.solver.stable_dt().min(t1 - t);
+            if !(dt > 0.0 && dt.is_finite()) {
+                return Err(FluidError {
+                    t,
+                    reason: format!("CFD: the flow's stable step collapsed to {dt:e} s"),
+                });
+            }
+            let u_end = u0 + m.a * (t + dt - t0);
+            self.solver
+                .set_body_velocity(TUBE, [-u_end, 0.0, 0.0])
+                .map_err(|e| flow_error(t, e))?;
+            self.solver.step(dt).map_err(|e| flow_error(t, e))?;
+            t += dt;
+            self.stats.steps += 1;
+            let v = self.solver.max_face_speed();
+            self.stats.max_speed = self.stats.max_speed.max(v);
+            if v.is_nan() || v > SPEED_LIMIT {
+                return Err(FluidError {
+                    t,
+                    reason: format!(
+                        "CFD: the flow speed reached {v:.3e} m/s (limit {SPEED_LIMIT} m/s): diverging"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl FluidModel for CfdFluid {
+    fn name(&self) -> &str {
+        "cfd"
+    }
+
+    fn added_mass(&self) -> f64 {
+        self.m_a
+    }
+
+    fn axial_force(&self, _u: f64) -> f64 {
+        self.f0
+    }
+
+    fn breakdown(&self, _u: f64) -> ForceBreakdown {
+        // shear = the viscous traction; the pressure part (blockage and form drag
+        // together, less the added-mass reaction) in `blockage`
+        ForceBreakdown {
+            shear: self.last_viscous,
+            blockage: self.f0 - self.last_viscous,
+            form: 0.0,
+        }
+    }
+
+    fn vertical_force(&self) -> f64 {
+        self.fy
+    }
+
+    fn surface_pressure(&self, _u: f64, _a: f64) -> Option<SurfacePressure> {
+        Some(self.p_surface)
+    }
+
+    fn coupling_interval(&self) -> Option<f64> {
+        Some(self.settings.coupling_interval)
+    }
+
+    fn advance(&mut self, motion: &ShellMotion) -> Result<(), FluidError> {
+        if !(motion.u.is_finite() && motion.a.is_finite()) {
+            return Err(FluidError {
+                t: motion.t1,
+                reason: format!(
+                    "CFD: non-finite shell motion (u = {}, a = {})",
+                    motion.u, motion.a
+                ),
+            });
+        }
+        self.advance_flow(motion)?;
+        self.stats.couplings += 1;
+        if self
+            .stats
+            .couplings
+            .is_multiple_of(self.settings.added_mass_every.max(1))
+        {
+            self.m_a = self
+                .solve_added_mass()
+                .map_err(|e| flow_error(motion.t1, e))?;
+        }
+        self.read_loads(motion.a);
+        Ok(())
+    }
+}

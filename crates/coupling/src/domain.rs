@@ -1,0 +1,209 @@
+//! The capsule's frame on the grid: a straight tube is translation invariant, so in the
+//! frame of the shell both solids stay fixed on the grid. The tube wall slides at -U(t)
+//! and the whole fluid feels the body force -rho A(t) besides gravity (NUMERICS brief).
+//!
+//! Axes: x along the tube, y up, z across. Only z >= 0 is simulated: the vertical
+//! mid-plane through the axis is a symmetry plane, so every force and volume of the
+//! grid is half the capsule's. The ends x = 0, L are periodic: a capsule in a long tube
+//! whose pool is undisturbed far ahead and far behind at the same level (the domain
+//! length is the parameter to converge; the pile-up ahead needs room).
+//!
+//! The lumen is the tube's inner radius less the intestine layer (the layer is solid
+//! here; its compliance lives in the capsule model's wall contact). The capsule lies on
+//! its axis `clearance` above the lumen's bottom: a resolved film. The free surface lies
+//! `depth` above the capsule's lowest point.
+
+use flow::{Bc, Body, FlowError, Fluid, Grid, Shape, Solver, SolverBuilder, StepControl};
+
+/// Geometry and materials of the capsule's tube, SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TubeProblem {
+    /// Capsule radius R \[m\].
+    pub capsule_radius: f64,
+    /// Length of the capsule's cylindrical part \[m\].
+    pub cylinder_length: f64,
+    /// Axial semi-axis of each end cap L_a \[m\].
+    pub end_semi_axis: f64,
+    /// Lumen radius: tube inner radius minus the wall layer \[m\].
+    pub lumen_radius: f64,
+    /// Liquid depth above the capsule's lowest point \[m\] (coverage x capsule
+    /// height: the capsule's wetted part is what the paper's coverage sets, so the
+    /// pool is `clearance` deeper than with the capsule on the wall). A surface at or
+    /// above the lumen's top: full tube.
+    pub depth: f64,
+    /// Liquid.
+    pub liquid: Fluid,
+    /// Gas above it.
+    pub gas: Fluid,
+    /// Surface tension \[N/m\].
+    pub sigma: f64,
+    /// Gravity \[m/s^2\], acting along -y.
+    pub gravity: f64,
+}
+
+/// Grid and coupling settings, SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CfdSettings {
+    /// Cell size h \[m\].
+    pub cell: f64,
+    /// Domain length along the tube \[m\] (periodic).
+    pub length: f64,
+    /// Gap between the capsule and the lumen's bottom \[m\].
+    pub clearance: f64,
+    /// Longest time between two exchanges with the capsule model \[s\].
+    pub coupling_interval: f64,
+    /// Couplings between two refreshes of the added mass (>= 1).
+    pub added_mass_every: usize,
+}
+
+/// Where the solids and the liquid lie on the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    /// The grid (half domain, z >= 0).
+    pub grid: Grid,
+    /// Height of the tube's axis \[m\].
+    pub axis_y: f64,
+    /// Height of the lumen's bottom \[m\].
+    pub bottom_y: f64,
+    /// Capsule centre \[m\].
+    pub capsule_centre: [f64; 3],
+    /// Height of the undisturbed free surface \[m\] (None: full tube).
+    pub surface_y: Option<f64>,
+}
+
+/// The body ids: the tube is body 0, the capsule body 1.
+pub const TUBE: flow::BodyId = flow::BodyId(0);
+/// See [`TUBE`].
+pub const CAPSULE: flow::BodyId = flow::BodyId(1);
+
+impl Layout {
+    /// The grid that holds the lumen with one cell of solid around it.
+    pub fn new(p: &TubeProblem, s: &CfdSettings) -> Self {
+        let h = s.cell;
+        let nx = (s.length / h).round().max(1.0) as usize;
+        // one cell of solid below, above and beside the lumen
+        let ny = (2.0 * p.lumen_radius / h).ceil() as usize + 2;
+        let nz = (p.lumen_radius / h).ceil() as usize + 1;
+        let grid = Grid::new_3d(nx, ny, nz, h);
+        let axis_y = 0.5 * ny as f64 * h;
+        let bottom_y = axis_y - p.lumen_radius;
+        let capsule_centre = [
+            0.5 * nx as f64 * h,
+            bottom_y + s.clearance + p.capsule_radius,
+            0.0,
+        ];
+        let ys = bottom_y + s.clearance + p.depth;
+        let surface_y = (ys < axis_y + p.lumen_radius).then_some(ys);
+        Self {
+            grid,
+            axis_y,
+            bottom_y,
+            capsule_centre,
+            surface_y,
+        }
+    }
+
+    /// The two solids, at rest.
+    pub fn bodies(&self, p: &TubeProblem) -> Vec<Body> {
+        vec![
+            Body {
+                shape: Shape::Tube {
+                    centre: [0.0, self.axis_y, 0.0],
+                    axis: 0,
+                    radius: p.lumen_radius,
+                },
+                velocity: [0.0; 3],
+            },
+            Body {
+                shape: Shape::Capsule {
+                    centre: self.capsule_centre,
+                    axis: 0,
+                    radius: p.capsule_radius,
+                    length: p.cylinder_length,
+                    cap: p.end_semi_axis,
+                },
+                velocity: [0.0; 3],
+            },
+        ]
+    }
+
+    /// Liquid fraction per cell for a flat surface at `surface_y`.
+    pub fn liquid_fraction(&self) -> Option<Vec<f64>> {
+        let ys = self.surface_y?;
+        let g = self.grid;
+        Some(
+            (0..g.cells())
+                .map(|id| {
+                    let j = (id / g.nx) % g.ny;
+                    ((ys - j as f64 * g.h) / g.h).clamp(0.0, 1.0)
+                })
+                .collect(),
+        )
+    }
+
+    /// Builds the solver: periodic ends, the mid-plane a symmetry plane, walls
+    /// elsewhere (inside the tube's solid), implicit viscosity (the film's viscous
+    /// limit would otherwise set the step), water/air with surface tension when the
+    /// tube is partly filled, single phase when full.
+    pub fn solver(&self, p: &TubeProblem) -> Result<Solver, FlowError> {
+        let wall = Bc::Wall { velocity: [0.0; 3] };
+        let bc = [Bc::Periodic, Bc::Periodic, wall, wall, Bc::Symmetry, wall];
+        let mut b = SolverBuilder::new(self.grid, bc, p.liquid)
+            .control(StepControl {
+                implicit_viscosity: true,
+                ..Default::default()
+            })
+            .gravity([0.0, -p.gravity, 0.0])
+            .bodies(self.bodies(p), 4);
+        if let Some(c) = self.liquid_fraction() {
+            b = b.two_phase(c, p.liquid, p.gas).surface_tension(p.sigma);
+        }
+        b.build()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn problem(depth: f64) -> TubeProblem {
+        TubeProblem {
+            capsule_radius: 5.5e-3,
+            cylinder_length: 15e-3,
+            end_semi_axis: 5.5e-3,
+            lumen_radius: 12e-3,
+            depth,
+            liquid: Fluid {
+                rho: 1060.0,
+                mu: 0.3,
+            },
+            gas: Fluid {
+                rho: 1.25,
+                mu: 1.8e-5,
+            },
+            sigma: 0.07275,
+            gravity: 9.81,
+        }
+    }
+
+    #[test]
+    fn layout_puts_the_capsule_on_the_bottom_and_the_surface_at_the_depth() {
+        let p = problem(5.5e-3);
+        let s = CfdSettings {
+            cell: 2e-3,
+            length: 0.06,
+            clearance: 1e-3,
+            coupling_interval: 5e-4,
+            added_mass_every: 10,
+        };
+        let l = Layout::new(&p, &s);
+        assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (30, 14, 7));
+        assert!((l.bottom_y - 2e-3).abs() < 1e-15);
+        assert!((l.capsule_centre[1] - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-15);
+        // the liquid column equals the depth
+        let c = l.liquid_fraction().unwrap();
+        let col: f64 = (0..l.grid.ny).map(|j| c[l.grid.c(0, j, 0)]).sum::<f64>() * s.cell;
+        assert!((col - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
+        assert!(Layout::new(&problem(0.03), &s).surface_y.is_none());
+    }
+}
