@@ -576,7 +576,7 @@ mod tests {
         "#;
         let sf = parse(text, "test").unwrap();
         let out = std::env::temp_dir().join(format!("capsim-sweep-{}", std::process::id()));
-        let pts = run_sweep(&sf, Path::new("."), &out).unwrap();
+        let pts = run_sweep(&sf, Path::new("."), &out, &[]).unwrap();
         assert!(pts[0].result.is_ok());
         let e = pts[1].result.as_ref().unwrap_err();
         assert!(e.contains("drive.duty"), "{e}");
