@@ -6,6 +6,7 @@ mod cfd;
 mod coil;
 mod output;
 mod plot;
+mod plot_fields;
 mod runner;
 mod sweep;
 mod validate;
@@ -200,7 +201,12 @@ fn real_main(cli: Cli) -> Result<()> {
                     .unwrap_or_else(|| "default".into())
             });
             let pb = progress_bar(1000, "simulating");
-            let f = runner::run_case(&c, &mut |x| pb.set_position((1000.0 * x) as u64))?;
+            let field_dir = out.join(format!("{name}_fields"));
+            let f = runner::run_case_with_pictures(
+                &c,
+                &mut |x| pb.set_position((1000.0 * x) as u64),
+                &field_dir,
+            )?;
             pb.finish_and_clear();
             runner::write_run(&out, &name, &c, &f)?;
             print!("{}", runner::describe(&f.summary));
@@ -209,6 +215,12 @@ fn real_main(cli: Cli) -> Result<()> {
                 out.display(),
                 name
             );
+            if let Some(cfd) = &f.cfd {
+                let files = runner::write_cfd_pictures(&out, &name, &c, cfd, &field_dir)?;
+                if !files.is_empty() {
+                    println!("wrote {} in {}", files.join(", "), out.display());
+                }
+            }
         }
         Command::Init { path, force } => {
             if path.exists() && !force {

@@ -14,13 +14,76 @@ pub struct Finished {
     pub summary: Summary,
     /// Raw output.
     pub output: RunOutput,
+    /// What a CFD run collected for pictures (None for other fluid models).
+    pub cfd: Option<coupling::Collected>,
 }
 
-/// Runs a case; `progress` receives the fraction done.
+/// Runs a case without CFD pictures (sweeps); `progress` receives the fraction done.
 pub fn run_case(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<Finished> {
     let (output, derived, fluid) = case.simulate_with(progress, &coupling::external)?;
     let summary = Summary::new(case, &derived, &fluid, &output);
-    Ok(Finished { summary, output })
+    Ok(Finished {
+        summary,
+        output,
+        cfd: None,
+    })
+}
+
+/// Runs a case; a CFD case takes its pictures and writes its 3-D fields into
+/// `field_dir` (as `fluid.cfd` asks).
+pub fn run_case_with_pictures(
+    case: &Case,
+    progress: &mut dyn FnMut(f64),
+    field_dir: &Path,
+) -> Result<Finished> {
+    let sink = coupling::Sink::default();
+    let external =
+        |c: &Case| coupling::external_with(c, Some((sink.clone(), Some(field_dir.to_path_buf()))));
+    let (output, derived, fluid) = case.simulate_with(progress, &external)?;
+    let summary = Summary::new(case, &derived, &fluid, &output);
+    let cfd = (case.fluid.model == capsule::case::FluidKind::Cfd)
+        .then(|| std::mem::take(&mut *sink.lock().unwrap_or_else(|e| e.into_inner())));
+    Ok(Finished {
+        summary,
+        output,
+        cfd,
+    })
+}
+
+/// Writes the pictures of a CFD run (`<name>_cfd_<ms>ms.png`) and the `.pvd`
+/// collections of its fields; returns the files written.
+pub fn write_cfd_pictures(
+    dir: &Path,
+    name: &str,
+    case: &Case,
+    c: &coupling::Collected,
+    field_dir: &Path,
+) -> Result<Vec<String>> {
+    let mut written = Vec::new();
+    let t0 = case.time.settle;
+    for p in &c.planes {
+        let ms = (1e3 * (p.t - t0)).round();
+        let file = format!("{name}_cfd_{ms:03}ms.png");
+        let title = format!(
+            "t = {:.3} s after actuation start; shell {:.2} mm/s; {:.0} Hz, coverage {:.0} %, {} Pa s; mid-plane, {} mm cells",
+            p.t - t0,
+            1e3 * p.shell_velocity,
+            case.drive.frequency,
+            100.0 * case.fluid.coverage,
+            case.fluid.viscosity,
+            1e3 * p.h
+        );
+        crate::plot_fields::draw_mid_plane(&dir.join(&file), p, &title)
+            .with_context(|| format!("drawing {file}"))?;
+        written.push(file);
+    }
+    if !c.fields.is_empty() {
+        flow::vtk::write_pvd(&field_dir.join("cfd.pvd"), &c.fields)?;
+        flow::vtk::write_pvd(&field_dir.join("capsule.pvd"), &c.surfaces)?;
+        written.push(format!("{}/cfd.pvd", field_dir.display()));
+        written.push(format!("{}/capsule.pvd", field_dir.display()));
+    }
+    Ok(written)
 }
 
 /// Writes `<dir>/<name>.csv`, `.json` and `.png`.
@@ -139,8 +202,13 @@ pub fn describe(s: &Summary) -> String {
     if let Some(p) = s.surface_pressure_max {
         let _ = writeln!(
             out,
-            "surface press.: max {:.1} Pa (reduced-model estimate, gauge)",
-            p
+            "surface press.: max {:.1} Pa ({}, gauge)",
+            p,
+            if s.fluid_model == "cfd" {
+                "from the flow"
+            } else {
+                "reduced-model estimate"
+            }
         );
     }
     let _ = writeln!(

@@ -434,7 +434,7 @@ pub struct Derived {
 }
 
 /// Builds a fluid model this crate does not know (the coupled CFD) for a valid case.
-pub type ExternalFluid = dyn Fn(&Case) -> Result<Box<dyn FluidModel>, CaseError>;
+pub type ExternalFluid<'a> = dyn Fn(&Case) -> Result<Box<dyn FluidModel>, CaseError> + 'a;
 
 /// The assembled models of a case, ready to run.
 pub struct Assembled {
@@ -924,7 +924,7 @@ impl Case {
 
     /// Builds the models, taking the fluid model from `external` when the case asks
     /// for one this crate does not build (`fluid.model = "cfd"`).
-    pub fn assemble_with(&self, external: &ExternalFluid) -> Result<Assembled, CaseError> {
+    pub fn assemble_with(&self, external: &ExternalFluid<'_>) -> Result<Assembled, CaseError> {
         self.validate()?;
         let shape = self.shape()?;
         let c = &self.capsule;
@@ -1115,7 +1115,7 @@ impl Case {
     pub fn simulate_with(
         &self,
         progress: &mut dyn FnMut(f64),
-        external: &ExternalFluid,
+        external: &ExternalFluid<'_>,
     ) -> Result<(crate::simulation::RunOutput, Derived, String), RunError> {
         let mut a = self.assemble_with(external)?;
         let out = crate::simulation::run(

@@ -23,6 +23,10 @@ pub struct CfdSpec {
     pub coupling_interval: f64,
     /// Couplings between two refreshes of the added mass.
     pub added_mass_every: u32,
+    /// Instants of the mid-plane pictures, after the start of actuation [s].
+    pub pictures: Vec<f64>,
+    /// Also write the 3-D fields (.vti, .pvd) and the capsule surface (.vtp) then.
+    pub fields: bool,
 }
 
 impl CfdSpec {
@@ -52,10 +56,10 @@ impl CfdSpec {
         check(
             "fluid.cfd.clearance",
             self.clearance,
-            0.25 * self.cell,
+            0.999 * self.cell,
             (lumen_d - 2.0 * c.radius) - self.cell,
             false,
-            "m (a quarter cell up to the lumen's free height less a cell)",
+            "m (at least one cell, fluid.cfd.cell: a thinner gap leaves the capsule's underside without pressure; at most the lumen's free height less a cell)",
         )?;
         let period = 1.0 / case.drive.frequency;
         check(
@@ -74,6 +78,16 @@ impl CfdSpec {
             false,
             "",
         )?;
+        for (i, &t) in self.pictures.iter().enumerate() {
+            check(
+                &format!("fluid.cfd.pictures[{i}]"),
+                t,
+                0.0,
+                case.time.actuation,
+                false,
+                "s after the start of actuation (within time.actuation)",
+            )?;
+        }
         let n = self.cells(case);
         if n > MAX_CELLS {
             return Err(CaseError::Inconsistent(format!(

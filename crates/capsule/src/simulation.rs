@@ -180,6 +180,8 @@ pub fn run(
     let t_act = cfg.settle_time;
     let t_end = cfg.settle_time + cfg.actuation_time;
     sys.m_added = fluid.added_mass();
+    // the capsule's weight less what the wall carries: the fluid's vertical force
+    let weight = sys.normal_load + fluid.vertical_force();
     let mut s: State = [0.0; ix::N];
     // Magnet starts at the spring's rest travel (inside the gaps if y0 is).
     s[ix::XM] = sys.y0;
@@ -382,6 +384,11 @@ pub fn run(
                 };
                 fluid.advance(&motion)?;
                 sys.m_added = fluid.added_mass();
+                // a fluid model with state (the CFD) settles with the capsule at rest:
+                // the normal load follows its vertical force until actuation starts
+                if t <= t_act + eps_t {
+                    sys.normal_load = (weight - fluid.vertical_force()).max(0.0);
+                }
                 couple_t0 = t;
                 couple_v0 = s[ix::VS];
                 next_couple = fluid.coupling_interval().map(|dt| (t + dt).min(t_end));

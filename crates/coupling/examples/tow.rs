@@ -72,14 +72,14 @@ fn main() {
         })
         .expect("advances");
         t0 = t1;
-        if f.stats().couplings.is_multiple_of(10) || t0 >= t_end - 1e-12 {
+        if f.stats().couplings.is_multiple_of(2) || t0 >= t_end - 1e-12 {
             let p = f.surface_pressure(u, 0.0).unwrap();
             let st = f.stats();
             let drift =
                 vol0.map(|v0| f.solver().two_phase.as_ref().unwrap().vof.volume() / v0 - 1.0);
             println!(
-                "t {t0:.4} F0 {:.4e} N (visc {:.3e}) m_a {:.4e} F_y {:.4e} p_max {:.1} p_mean {:.1} Pa max|u| {:.3e} steps {} drift {:?} {:.2} s",
-                f.axial_force(u), f.breakdown(u).shear, f.added_mass(), f.vertical_force(), p.max, p.mean,
+                "iters {} t {t0:.4} F0 {:.4e} N (visc {:.3e}) m_a {:.4e} F_y {:.4e} p_max {:.1} p_mean {:.1} Pa max|u| {:.3e} steps {} drift {:?} {:.2} s",
+                f.solver().last_solve.iterations, f.axial_force(u), f.breakdown(u).shear, f.added_mass(), f.vertical_force(), p.max, p.mean,
                 f.solver().max_face_speed(), st.steps, drift, t.elapsed().as_secs_f64()
             );
         }

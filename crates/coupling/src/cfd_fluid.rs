@@ -22,6 +22,7 @@
 //! Forces, volumes and masses on the half domain are doubled (mid-plane symmetry).
 
 use crate::domain::{CfdSettings, Layout, TubeProblem, CAPSULE, TUBE};
+use crate::snapshots::{mid_plane, Sink, SnapshotPlan};
 use capsule::fluid::{FluidError, FluidModel, ForceBreakdown, ShellMotion, SurfacePressure};
 use flow::{Axis, FlowError, Solver};
 
@@ -58,6 +59,9 @@ pub struct CfdFluid {
     /// Surface pressure, gauge to the gas (or to the tube's top when full) \[Pa\].
     p_surface: SurfacePressure,
     stats: CfdStats,
+    plan: SnapshotPlan,
+    sink: Option<Sink>,
+    next_snapshot: usize,
 }
 
 fn flow_error(t: f64, e: FlowError) -> FluidError {
@@ -90,10 +94,65 @@ impl CfdFluid {
             fy: 0.0,
             p_surface: SurfacePressure::default(),
             stats: CfdStats::default(),
+            plan: SnapshotPlan::default(),
+            sink: None,
+            next_snapshot: 0,
         };
         me.m_a = me.solve_added_mass()?;
         me.read_loads(0.0);
         Ok(me)
+    }
+
+    /// Takes pictures (and writes fields) at the plan's instants into `sink`.
+    pub fn with_snapshots(mut self, plan: SnapshotPlan, sink: Sink) -> Self {
+        self.plan = plan;
+        self.sink = Some(sink);
+        self.next_snapshot = 0;
+        self
+    }
+
+    /// Takes the pictures due by time t.
+    fn snapshots_due(&mut self, t: f64, u: f64) -> Result<(), FluidError> {
+        let Some(sink) = &self.sink else {
+            return Ok(());
+        };
+        while self.next_snapshot < self.plan.times.len()
+            && self.plan.times[self.next_snapshot] <= t + 1e-9
+        {
+            let n = self.next_snapshot;
+            self.next_snapshot += 1;
+            let p_ref = self.reference_pressure();
+            let plane = mid_plane(&self.solver, t, p_ref, u);
+            let mut files = None;
+            if let Some(dir) = &self.plan.field_dir {
+                let io = |e: std::io::Error| FluidError {
+                    t,
+                    reason: format!("writing the CFD fields to {}: {e}", dir.display()),
+                };
+                std::fs::create_dir_all(dir).map_err(io)?;
+                let (vti, vtp) = (format!("cfd_{n:03}.vti"), format!("capsule_{n:03}.vtp"));
+                let liquid: Vec<f64> = self
+                    .solver
+                    .two_phase
+                    .as_ref()
+                    .map_or_else(|| vec![1.0; self.cells()], |tp| tp.vof.c.clone());
+                flow::vtk::write_vti(
+                    &dir.join(&vti),
+                    &self.solver,
+                    &[("liquid_fraction", &liquid)],
+                )
+                .map_err(io)?;
+                flow::vtk::write_vtp(&dir.join(&vtp), &self.solver).map_err(io)?;
+                files = Some((vti, vtp));
+            }
+            let mut c = sink.lock().unwrap_or_else(|e| e.into_inner());
+            c.planes.push(plane);
+            if let Some((vti, vtp)) = files {
+                c.fields.push((t, vti));
+                c.surfaces.push((t, vtp));
+            }
+        }
+        Ok(())
     }
 
     /// The flow solver (for pictures and field output).
@@ -243,6 +302,6 @@ impl FluidModel for CfdFluid {
                 .map_err(|e| flow_error(motion.t1, e))?;
         }
         self.read_loads(motion.a);
-        Ok(())
+        self.snapshots_due(motion.t1, motion.u)
     }
 }

@@ -8,9 +8,11 @@
 
 pub mod cfd_fluid;
 pub mod domain;
+pub mod snapshots;
 
 pub use cfd_fluid::{CfdFluid, CfdStats};
 pub use domain::{CfdSettings, Layout, TubeProblem};
+pub use snapshots::{Collected, MidPlane, Sink, SnapshotPlan};
 
 use capsule::case::{Case, CaseError, FluidKind};
 use capsule::fluid::FluidModel;
@@ -49,8 +51,36 @@ pub fn from_case(case: &Case) -> Result<(TubeProblem, CfdSettings), CaseError> {
 }
 
 /// The CFD fluid model of a case: what [`Case::assemble_with`] takes for
-/// `fluid.model = "cfd"`.
+/// `fluid.model = "cfd"`. No pictures (see [`external_with`]).
 pub fn external(case: &Case) -> Result<Box<dyn FluidModel>, CaseError> {
+    external_with(case, None)
+}
+
+/// [`external`], taking the case's pictures (`fluid.cfd.pictures`, after the start of
+/// actuation) into `sink`, and writing the 3-D fields into `field_dir` when the case
+/// asks for them (`fluid.cfd.fields`).
+pub fn external_with(
+    case: &Case,
+    pictures: Option<(Sink, Option<std::path::PathBuf>)>,
+) -> Result<Box<dyn FluidModel>, CaseError> {
+    let mut m = build(case)?;
+    if let Some((sink, dir)) = pictures {
+        let plan = SnapshotPlan {
+            times: case
+                .fluid
+                .cfd
+                .pictures
+                .iter()
+                .map(|t| case.time.settle + t)
+                .collect(),
+            field_dir: if case.fluid.cfd.fields { dir } else { None },
+        };
+        m = m.with_snapshots(plan, sink);
+    }
+    Ok(Box::new(m))
+}
+
+fn build(case: &Case) -> Result<CfdFluid, CaseError> {
     if case.fluid.model != FluidKind::Cfd {
         return Err(CaseError::Inconsistent(format!(
             "the coupling crate builds fluid.model = \"cfd\", not {:?}",
@@ -58,9 +88,7 @@ pub fn external(case: &Case) -> Result<Box<dyn FluidModel>, CaseError> {
         )));
     }
     let (p, s) = from_case(case)?;
-    CfdFluid::new(p, s)
-        .map(|m| Box::new(m) as Box<dyn FluidModel>)
-        .map_err(|e| {
-            CaseError::Inconsistent(format!("[fluid.cfd]: the flow could not be set up: {e}"))
-        })
+    CfdFluid::new(p, s).map_err(|e| {
+        CaseError::Inconsistent(format!("[fluid.cfd]: the flow could not be set up: {e}"))
+    })
 }
