@@ -276,3 +276,45 @@ fn real_main(cli: Cli) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_values_parse_as_toml_or_as_bare_strings() {
+        let s = parse_sets(&[
+            "drive.frequency=20".into(),
+            "fluid.model=cfd".into(),
+            "fluid.cfd.pictures=[0.0, 0.5]".into(),
+            " output.csv = false ".into(),
+        ])
+        .unwrap();
+        assert_eq!(s[0], ("drive.frequency".into(), toml::Value::Integer(20)));
+        assert_eq!(s[1].1, toml::Value::String("cfd".into()));
+        assert!(s[2].1.as_array().is_some_and(|a| a.len() == 2));
+        assert_eq!(s[3], ("output.csv".into(), toml::Value::Boolean(false)));
+        assert!(parse_sets(&["nokey".into()]).is_err());
+        assert!(parse_sets(&["=3".into()]).is_err());
+        // an integer where a float is expected, a bad value and an unknown key
+        let c = load_case_with(None, &["drive.frequency=20".into()]).unwrap();
+        assert_eq!(c.drive.frequency, 20.0);
+        let e = format!(
+            "{:#}",
+            load_case_with(None, &["drive.duty=2".into()]).unwrap_err()
+        );
+        assert!(e.contains("drive.duty"), "{e}");
+        assert!(load_case_with(None, &["drive.nope=1".into()]).is_err());
+        // keys that depend on each other change together
+        let c = load_case_with(
+            None,
+            &[
+                "fluid.model=cfd".into(),
+                "fluid.cfd.cell=2e-3".into(),
+                "fluid.cfd.clearance=2e-3".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(c.fluid.cfd.clearance, 2e-3);
+    }
+}

@@ -38,7 +38,7 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 }
 
 /// CSV header of the time series (units in brackets).
-pub const CSV_HEADER: &str = "t[s],x_shell[m],v_shell[m/s],x_magnet[m],v_magnet[m/s],f_magnetic[N],f_impact[N],f_spring[N],f_friction[N],f_fluid[N],stuck,p_surface_max[Pa],p_contact[Pa]";
+pub const CSV_HEADER: &str = "t[s],x_shell[m],v_shell[m/s],x_magnet[m],v_magnet[m/s],f_magnetic[N],f_impact[N],f_spring[N],f_friction[N],f_fluid[N],stuck,p_surface_max[Pa],p_contact[Pa],p_surface_mean[Pa]";
 
 /// The time series as CSV text.
 pub fn samples_csv(samples: &[Sample]) -> String {
@@ -49,7 +49,7 @@ pub fn samples_csv(samples: &[Sample]) -> String {
         use std::fmt::Write as _;
         let _ = writeln!(
             s,
-            "{:.7},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{:.6e},{:.6e}",
+            "{:.7},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{:.6e},{:.6e},{:.6e}",
             r.t,
             r.x_shell,
             r.v_shell,
@@ -62,7 +62,8 @@ pub fn samples_csv(samples: &[Sample]) -> String {
             r.f_fluid,
             u8::from(r.stuck),
             r.p_surface_max,
-            r.p_contact
+            r.p_contact,
+            r.p_surface_mean
         );
     }
     s

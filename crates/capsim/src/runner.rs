@@ -144,6 +144,38 @@ pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<()
         }],
     )
     .context("drawing the displacement plot")?;
+    // the capsule's surface pressure against time (paper Fig. 7), where the fluid
+    // model gives one from a flow (the reduced model's is an estimate)
+    if f.summary.fluid_model == "cfd" {
+        let pick = |g: &dyn Fn(&capsule::simulation::Sample) -> f64| -> Vec<(f64, f64)> {
+            f.output
+                .samples
+                .iter()
+                .filter(|s| s.t >= t0 && g(s).is_finite())
+                .map(|s| (s.t - t0, 1e-3 * g(s)))
+                .collect()
+        };
+        draw(
+            &dir.join(format!("{name}_pressure.png")),
+            &[Panel {
+                title: "capsule surface pressure (gauge), from the flow".into(),
+                xlabel: "time since actuation start [s]".into(),
+                ylabel: "pressure [kPa]".into(),
+                series: vec![
+                    Series {
+                        label: "max".into(),
+                        points: pick(&|s| s.p_surface_max),
+                    },
+                    Series {
+                        label: "area-weighted mean".into(),
+                        points: pick(&|s| s.p_surface_mean),
+                    },
+                ],
+                markers: false,
+            }],
+        )
+        .context("drawing the surface-pressure plot")?;
+    }
     Ok(())
 }
 

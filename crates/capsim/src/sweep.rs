@@ -584,4 +584,32 @@ mod tests {
         assert_eq!(table.lines().count(), 3);
         std::fs::remove_dir_all(out).ok();
     }
+
+    #[test]
+    fn set_values_change_the_base_case_but_not_an_axis() {
+        let text = r#"
+            name = "s"
+            [base]
+            time = { actuation = 0.02 }
+            [[axis]]
+            key = "drive.duty"
+            values = [0.5]
+            [[plot]]
+            kind = "final"
+            quantity = "displacement"
+            x = "drive.duty"
+        "#;
+        let sf = parse(text, "test").unwrap();
+        let out = std::env::temp_dir().join(format!("capsim-sweep-set-{}", std::process::id()));
+        let clash = [("drive.duty".to_string(), toml::Value::Float(0.7))];
+        let e = run_sweep(&sf, Path::new("."), &out, &clash).err().unwrap();
+        assert!(e.to_string().contains("drive.duty"), "{e}");
+        let set = [("drive.frequency".to_string(), toml::Value::Float(20.0))];
+        let pts = run_sweep(&sf, Path::new("."), &out, &set).unwrap();
+        let s = pts[0].result.as_ref().unwrap();
+        assert!(s.impacts_front > 0);
+        let bad = [("drive.frequency".to_string(), toml::Value::Float(-1.0))];
+        assert!(run_sweep(&sf, Path::new("."), &out, &bad).is_err());
+        std::fs::remove_dir_all(out).ok();
+    }
 }

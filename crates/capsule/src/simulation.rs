@@ -60,6 +60,8 @@ pub struct Sample {
     pub p_surface_max: f64,
     /// Peak wall contact pressure [Pa].
     pub p_contact: f64,
+    /// Area-weighted mean gauge pressure on the capsule surface [Pa] (NaN if unknown).
+    pub p_surface_mean: f64,
 }
 
 /// A located impact: the start of a contact with a stop.
@@ -232,10 +234,9 @@ pub fn run(
                   f: &Forces,
                   fluid: &dyn FluidModel,
                   wall: &WallContact| {
-        let p = fluid
+        let (p, p_mean) = fluid
             .surface_pressure(s[ix::VS], f.a_shell)
-            .map(|p| p.max)
-            .unwrap_or(f64::NAN);
+            .map_or((f64::NAN, f64::NAN), |p| (p.max, p.mean));
         out.samples.push(Sample {
             t,
             x_shell: s[ix::XS],
@@ -250,6 +251,7 @@ pub fn run(
             stuck: mode.slide == Slide::Stick,
             p_surface_max: p,
             p_contact: wall.state().peak_pressure,
+            p_surface_mean: p_mean,
         });
     };
 

@@ -1,0 +1,125 @@
+//! The CFD fluid model against closed forms: hydrostatic buoyancy, and the added-mass
+//! trap (a shell lighter than the liquid it displaces, coupled with the added mass on
+//! the integrator's side, stays stable; coupled explicitly it does not).
+
+use capsule::fluid::{FluidModel, ShellMotion};
+use coupling::{CfdFluid, CfdSettings, TubeProblem};
+use flow::Fluid;
+
+fn problem(depth: f64, mu: f64) -> TubeProblem {
+    TubeProblem {
+        capsule_radius: 5.5e-3,
+        cylinder_length: 15e-3,
+        end_semi_axis: 5.5e-3,
+        lumen_radius: 12e-3,
+        depth,
+        liquid: Fluid { rho: 1060.0, mu },
+        gas: Fluid {
+            rho: 1.25,
+            mu: 1.8e-5,
+        },
+        sigma: 0.07275,
+        gravity: 9.81,
+    }
+}
+
+fn settings(cell: f64, clearance: f64, length: f64) -> CfdSettings {
+    CfdSettings {
+        cell,
+        length,
+        clearance,
+        coupling_interval: 5e-4,
+        added_mass_every: 1,
+    }
+}
+
+/// Volume of the capsule: cylinder plus two semi-ellipsoidal caps.
+fn capsule_volume(p: &TubeProblem) -> f64 {
+    let r = p.capsule_radius;
+    std::f64::consts::PI * r * r * (p.cylinder_length + 4.0 / 3.0 * p.end_semi_axis)
+}
+
+#[test]
+fn a_capsule_in_a_full_tube_at_rest_feels_archimedes_buoyancy() {
+    // rho g V within 1 % with a gap of two cells under the capsule (the same set-up
+    // with a gap of half a cell, 2 mm cells and 1 mm, gives 65 % too little: the
+    // clearance rule of [fluid.cfd])
+    let p = problem(0.03, 0.3);
+    let f = CfdFluid::new(p, settings(1.5e-3, 3e-3, 0.045)).unwrap();
+    let archimedes = p.liquid.rho * p.gravity * capsule_volume(&p);
+    let fy = f.vertical_force();
+    eprintln!("F_y {fy} vs {archimedes}, m_a {}", f.added_mass());
+    assert!(
+        (fy / archimedes - 1.0).abs() < 0.01,
+        "{fy} vs {archimedes} ({:+.2} %)",
+        100.0 * (fy / archimedes - 1.0)
+    );
+    // the added mass is positive and below the displaced liquid's mass plus the
+    // wall's confinement (a prolate body in a tube: a few tenths of rho V)
+    let ma = f.added_mass();
+    let rho_v = p.liquid.rho * capsule_volume(&p);
+    assert!(
+        ma > 0.05 * rho_v && ma < 2.0 * rho_v,
+        "m_a {ma} vs rho V {rho_v}"
+    );
+}
+
+/// Shell of mass m pulled by `force` from rest through the CFD for `n` couplings.
+/// `implicit`: (m + m_a) du/dt = F + F_0 (the capsule model's scheme); otherwise
+/// m du/dt = F + F_flow, the flow's force as it is, the added-mass reaction lagging
+/// one interval (the trap). Returns the velocities at the ends of the intervals.
+fn pull(m: f64, force: f64, n: usize, implicit: bool) -> Vec<f64> {
+    let p = problem(0.03, 0.5);
+    let s = settings(2e-3, 2e-3, 0.05);
+    let mut f = CfdFluid::new(p, s).unwrap();
+    let dt = s.coupling_interval;
+    let (mut u, mut a, mut t) = (0.0, 0.0, 0.0);
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let u_new = if implicit {
+            u + dt * (force + f.axial_force(u)) / (m + f.added_mass())
+        } else {
+            // F_flow = F_0 - m_a a: the flow's force, reaction to the last acceleration
+            let f_flow = f.axial_force(u) - f.added_mass() * a;
+            u + dt * (force + f_flow) / m
+        };
+        a = (u_new - u) / dt;
+        u = u_new;
+        if !u.is_finite() || u.abs() > 10.0 {
+            out.push(f64::INFINITY);
+            break;
+        }
+        f.advance(&ShellMotion {
+            t0: t,
+            t1: t + dt,
+            x: 0.0,
+            u,
+            a,
+        })
+        .unwrap();
+        t += dt;
+        out.push(u);
+    }
+    out
+}
+
+#[test]
+fn a_shell_lighter_than_its_added_mass_is_stable_only_with_the_added_mass_implicit() {
+    // m_a of this capsule in the full tube is ~0.7 g; the displaced liquid ~2.2 g.
+    let (m, force, n) = (0.3e-3, 5e-3, 24);
+    let good = pull(m, force, n, true);
+    assert_eq!(good.len(), n, "{good:?}");
+    // bounded, moving forward, and settling: the last steps change little
+    assert!(good.iter().all(|u| u.is_finite() && *u > 0.0), "{good:?}");
+    let (a, b, c) = (good[n - 3], good[n - 2], good[n - 1]);
+    assert!((c - b).abs() < (b - a).abs() + 1e-12, "{good:?}");
+    // the terminal speed is of the order of F over the drag
+    assert!(c < 1.0, "{c}");
+    // explicit: the lagged reaction overshoots by m_a / m > 1 each interval and grows
+    let trap = pull(m, force, n, false);
+    eprintln!("implicit {good:?}\nexplicit {trap:?}");
+    let grew = trap
+        .iter()
+        .any(|u| !u.is_finite() || u.abs() > 10.0 * c.abs());
+    assert!(grew, "the explicit coupling did not blow up: {trap:?}");
+}
