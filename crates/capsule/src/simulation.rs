@@ -218,6 +218,7 @@ pub fn run(
     };
     let e_start = sys.stored_energy(mode, &s);
     let mut s_act: Option<State> = None;
+    let mut m_added_act = sys.m_added;
     let mut next_out: f64 = 0.0;
     let mut n_out = 0usize;
     let mut next_couple = fluid.coupling_interval().map(|dt| dt.min(t_end));
@@ -286,6 +287,7 @@ pub fn run(
         }
         if s_act.is_none() && t >= t_act - eps_t {
             s_act = Some(s);
+            m_added_act = sys.m_added;
             out.x_start = s[ix::XS];
         }
 
@@ -385,7 +387,14 @@ pub fn run(
                     a: (s[ix::VS] - couple_v0) / (t - couple_t0).max(1e-300),
                 };
                 fluid.advance(&motion)?;
-                sys.m_added = fluid.added_mass();
+                // A new added mass (the CFD's, as the interface moves) at a continuous
+                // shell velocity changes the momentum (m + m_a) u and the kinetic
+                // energy by dm u and dm u^2 / 2: the fluid's doing, booked to it so that
+                // both budgets still close.
+                let dm = fluid.added_mass() - sys.m_added;
+                sys.m_added += dm;
+                s[ix::J_FLUID] += dm * s[ix::VS];
+                s[ix::D_FLUID] -= 0.5 * dm * s[ix::VS].powi(2);
                 // a fluid model with state (the CFD) settles with the capsule at rest:
                 // the normal load follows its vertical force until actuation starts
                 if t <= t_act + eps_t {
@@ -420,14 +429,14 @@ pub fn run(
     e.stored_change = sys.stored_energy(mode, &s) - e_start;
     e.residual =
         e.input - (e.damper + e.contact + e.release + e.friction + e.fluid + e.stored_change);
-    let momentum = |s: &State| (sys.m_shell + sys.m_added) * s[ix::VS] + sys.m_magnet * s[ix::VM];
+    let momentum = |s: &State, m_a: f64| (sys.m_shell + m_a) * s[ix::VS] + sys.m_magnet * s[ix::VM];
     out.impulse = ImpulseBudget {
         magnetic: s[ix::J_MAG] - sa[ix::J_MAG],
         friction: s[ix::J_FRICTION] - sa[ix::J_FRICTION],
         fluid: s[ix::J_FLUID] - sa[ix::J_FLUID],
         front_stop: s[ix::J_FRONT] - sa[ix::J_FRONT],
         back_stop: s[ix::J_BACK] - sa[ix::J_BACK],
-        momentum_change: momentum(&s) - momentum(&sa),
+        momentum_change: momentum(&s, sys.m_added) - momentum(&sa, m_added_act),
     };
     out.contact = wall.state();
     Ok(out)

@@ -123,3 +123,47 @@ fn a_shell_lighter_than_its_added_mass_is_stable_only_with_the_added_mass_implic
         .any(|u| !u.is_finite() || u.abs() > 10.0 * c.abs());
     assert!(grew, "the explicit coupling did not blow up: {trap:?}");
 }
+
+#[test]
+fn the_impulse_and_energy_budgets_of_a_coupled_run_close() {
+    // the baseline on a coarse grid for 10 ms of settling and 20 ms of actuation: the
+    // added mass is refreshed every coupling, which the budgets must book
+    let case = capsule::case::Case::default()
+        .with_values(&[
+            ("fluid.model".into(), toml::Value::String("cfd".into())),
+            ("fluid.cfd.cell".into(), toml::Value::Float(2e-3)),
+            ("fluid.cfd.clearance".into(), toml::Value::Float(2e-3)),
+            ("fluid.cfd.length".into(), toml::Value::Float(0.05)),
+            ("fluid.cfd.added_mass_every".into(), toml::Value::Integer(1)),
+            ("fluid.cfd.pictures".into(), toml::Value::Array(vec![])),
+            ("time.settle".into(), toml::Value::Float(0.01)),
+            ("time.actuation".into(), toml::Value::Float(0.02)),
+        ])
+        .unwrap();
+    let (out, _, name) = case
+        .simulate_with(&mut |_| {}, &coupling::external)
+        .unwrap();
+    assert_eq!(name, "cfd");
+    let j = out.impulse;
+    let sum = j.magnetic + j.friction + j.fluid;
+    assert!(
+        (j.momentum_change - sum).abs() < 1e-6 * j.magnetic.abs(),
+        "impulse: momentum change {} vs {sum}",
+        j.momentum_change
+    );
+    assert!(j.fluid < 0.0, "the fluid resists: {}", j.fluid);
+    let e = out.energy;
+    assert!(
+        e.residual.abs() < 1e-6 * e.input,
+        "energy residual {} of {}",
+        e.residual,
+        e.input
+    );
+    assert!(e.fluid > 0.0, "the fluid dissipates: {}", e.fluid);
+    // the surface pressure comes from the flow at every sample of the actuation
+    assert!(out
+        .samples
+        .iter()
+        .filter(|s| s.t > case.time.settle)
+        .all(|s| s.p_surface_max.is_finite() && s.p_surface_mean.is_finite()));
+}
