@@ -53,7 +53,7 @@ pub fn describe(case: &Case) -> Result<String> {
     let mut s = String::new();
     writeln!(
         s,
-        "CFD grid: {} x {} x {} cells of {} mm (half the tube, z >= 0; {} mm long, periodic ends) = {} cells",
+        "CFD grid: {} x {} x {} cells of {} mm (half the tube, z >= 0; {} mm long, the pool's ends at rest in the lab) = {} cells",
         g.nx,
         g.ny,
         g.nz,
@@ -70,6 +70,13 @@ pub fn describe(case: &Case) -> Result<String> {
         "CFD set-up {build:.2} s; added mass {:.4e} kg, vertical fluid force {:.4e} N at rest",
         f.added_mass(),
         f.vertical_force()
+    )?;
+    writeln!(
+        s,
+        "CFD sub-grid film: {:.4e} N s/m of drag (film {} mm under a resolved clearance of {} mm)",
+        coupling::film_drag(&problem, &settings),
+        1e3 * settings.film,
+        1e3 * settings.clearance
     )?;
     writeln!(
         s,

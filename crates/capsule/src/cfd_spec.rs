@@ -15,7 +15,7 @@ pub const MAX_CELLS: f64 = 4e6;
 pub struct CfdSpec {
     /// Cell size [m].
     pub cell: f64,
-    /// Length of the (periodic) domain along the tube [m].
+    /// Length of the domain along the tube [m].
     pub length: f64,
     /// Resolved gap between the capsule and the lumen's bottom [m].
     pub clearance: f64,
@@ -23,6 +23,9 @@ pub struct CfdSpec {
     pub coupling_interval: f64,
     /// Couplings between two refreshes of the added mass.
     pub added_mass_every: u32,
+    /// Thickness of the real film under the capsule for the sub-grid lubrication
+    /// model [m], at most the clearance (equal: no sub-grid film).
+    pub film: f64,
     /// Instants of the mid-plane pictures, after the start of actuation [s].
     pub pictures: Vec<f64>,
     /// Also write the 3-D fields (.vti, .pvd) and the capsule surface (.vtp) then.
@@ -78,6 +81,14 @@ impl CfdSpec {
             false,
             "",
         )?;
+        check(
+            "fluid.cfd.film",
+            self.film,
+            1e-7,
+            self.clearance,
+            false,
+            "m (the sub-grid film, at most fluid.cfd.clearance)",
+        )?;
         for (i, &t) in self.pictures.iter().enumerate() {
             check(
                 &format!("fluid.cfd.pictures[{i}]"),
@@ -118,6 +129,7 @@ mod tests {
             ("clearance = 0.0005", "fluid.cfd.clearance"),
             ("coupling_interval = 0.01", "fluid.cfd.coupling_interval"),
             ("added_mass_every = 0", "fluid.cfd.added_mass_every"),
+            ("film = 0.01", "fluid.cfd.film"),
             ("pictures = [0.5, 2.0]", "fluid.cfd.pictures[1]"),
         ] {
             let e = cfd(text).unwrap_err().to_string();

@@ -105,6 +105,40 @@ pub fn prolate_added_mass_coefficient(aspect: f64) -> f64 {
     alpha0 / (2.0 - alpha0)
 }
 
+/// Calls `f(local radius, local depth, weight)` at the quadrature stations along the
+/// capsule whose lowest point lies below the liquid level `depth` (composite Gauss).
+fn for_wet_stations(sh: &CapsuleShape, depth: f64, mut f: impl FnMut(f64, f64, f64)) {
+    let g = GaussLegendre::new(4);
+    let half = 0.5 * sh.total_length();
+    for (s, w) in g.composite(-half, half, 64) {
+        let rl = sh.radius_at(s);
+        if rl <= 0.0 {
+            continue;
+        }
+        // the local circle's lowest point above the wall
+        let dl = depth - (sh.radius - rl);
+        if dl <= 0.0 {
+            continue;
+        }
+        f(rl, dl, w);
+    }
+}
+
+/// Shear coefficient [m] of the lubrication film between the capsule and a conformal
+/// wall of radius `lumen_radius` with minimum clearance `film` [m]: the Couette shear
+/// mu u / h(z), h(z) = film + lift + z^2 / (2 R_eff), integrated across z and along
+/// the wetted length, pi sqrt(2 R_eff / (film + lift)) per unit length (F = -mu u c).
+/// Shared by the reduced model and the CFD's sub-grid film.
+pub fn film_coefficient(sh: &CapsuleShape, lumen_radius: f64, depth: f64, film: f64) -> f64 {
+    let mut c = 0.0;
+    for_wet_stations(sh, depth, |rl, _dl, w| {
+        let lift = sh.radius - rl;
+        let r_eff = 1.0 / (1.0 / rl - 1.0 / lumen_radius);
+        c += w * PI * (2.0 * r_eff / (film + lift)).sqrt();
+    });
+    c
+}
+
 impl ReducedFluid {
     /// Evaluates the coefficients. Fails when the capsule blocks the pool entirely.
     pub fn new(p: ReducedFluidParams) -> Result<Self, String> {
@@ -119,26 +153,12 @@ impl ReducedFluid {
         let a_open = a_pool - a_sub;
         let phi = sh.wetted_fraction(d);
 
-        // Shear along the capsule, composite Gauss over stations.
-        let g = GaussLegendre::new(4);
-        let half = 0.5 * sh.total_length();
-        let mut c_shear = 0.0;
-        for (s, w) in g.composite(-half, half, 64) {
-            let rl = sh.radius_at(s);
-            if rl <= 0.0 {
-                continue;
-            }
-            let lift = r - rl; // the local circle's lowest point above the wall
-            let dl = d - lift;
-            if dl <= 0.0 {
-                continue;
-            }
-            let r_eff = 1.0 / (1.0 / rl - 1.0 / rt);
-            let film = PI * (2.0 * r_eff / (p.film_thickness + lift)).sqrt();
+        // Shear along the capsule: the film under it plus the wetted annulus.
+        let mut c_shear = film_coefficient(&sh, rt, d, p.film_thickness);
+        for_wet_stations(&sh, d, |rl, dl, w| {
             let wet = ((rl - dl) / rl).clamp(-1.0, 1.0).acos() / PI;
-            let annulus = wet * 2.0 * PI / (rt / rl).ln();
-            c_shear += w * (film + annulus);
-        }
+            c_shear += w * wet * 2.0 * PI / (rt / rl).ln();
+        });
         let c_shear = p.shear_coefficient.unwrap_or(c_shear);
 
         let (c_block, m_back) = if a_sub > 0.0 {

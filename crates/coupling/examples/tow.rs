@@ -37,6 +37,7 @@ fn main() {
         clearance: arg(6, 1e-3),
         coupling_interval: 5e-4,
         added_mass_every: 10,
+        film: arg(6, 1e-3),
     };
     let t = std::time::Instant::now();
     let mut f = CfdFluid::new(p, s).expect("builds");

@@ -14,10 +14,34 @@
 //!
 //!   F_0 = F_flow + m_a a,
 //!
-//! which the integrator uses, constant, over the next interval (explicit in the
-//! viscous and pressure drag: stable while the interval is short against the shell's
-//! viscous time (m + m_a) / c; the capsule model's integrator sees the added mass
-//! implicitly).
+//! which the integrator uses over the next interval, linearised about the velocity u1
+//! the flow was advanced with,
+//!
+//!   F_0(u) = F_0 - D (u - u1),
+//!
+//! D the drag per unit velocity that the flow itself shows: the least-squares slope
+//! through the origin of its F_0 against u over the recent couplings (weights 0.9^k,
+//! floored at 0). Without D the drag acts one interval late, which is unstable once
+//! the interval exceeds about 2 (m + m_a) / c (a 0.3 g shell in a full closed tube at
+//! 0.5 Pa s: c ~ 10 N s/m, the limit ~0.3 ms); with it only the part of the drag that D
+//! misses is late. D changes the transients only: where the motion is steady the two
+//! forms agree.
+//!
+//! The integrator carries the added mass implicitly.
+//!
+//! **Sub-grid film.** The capsule rests on the tissue with a film far thinner than a
+//! cell (tens of micrometres); the grid resolves a gap `clearance` of at least a cell.
+//! The shear the real film carries beyond the resolved gap's is added from lubrication
+//! theory, the Couette shear mu u / h over the conformal gap h(z) = h0 + z^2 / (2
+//! R_eff) integrated under the wetted length ([`capsule::reduced_fluid::film_coefficient`],
+//! the reduced model's film term):
+//!
+//!   F_film = -mu u (c(film) - c(clearance)),
+//!
+//! a function of the shell's velocity that the integrator treats implicitly. It is the
+//! hydrodynamic shear only; the solid contact through the film's asperities is the
+//! capsule model's Coulomb friction, not counted here. The film thickness is not known
+//! from the paper: it is the model's parameter (`fluid.cfd.film`).
 //!
 //! Forces, volumes and masses on the half domain are doubled (mid-plane symmetry).
 
@@ -49,8 +73,15 @@ pub struct CfdFluid {
     settings: CfdSettings,
     /// Added mass (whole capsule) \[kg\].
     m_a: f64,
-    /// F_0 (whole capsule) \[N\].
+    /// F_0 (whole capsule) \[N\], without the sub-grid film.
     f0: f64,
+    /// Sub-grid film coefficient mu (c(film) - c(clearance)) \[N s/m\].
+    film_drag: f64,
+    /// Velocity the flow was last advanced with \[m/s\].
+    u_ref: f64,
+    /// Drag slope D \[N s/m\] and its weighted sums (sum F_0 u, sum u^2).
+    drag: f64,
+    drag_sums: (f64, f64),
     /// Last flow force split into pressure and viscous parts \[N\].
     last_pressure: f64,
     last_viscous: f64,
@@ -62,6 +93,17 @@ pub struct CfdFluid {
     plan: SnapshotPlan,
     sink: Option<Sink>,
     next_snapshot: usize,
+}
+
+/// mu (c(film) - c(clearance)) [N s/m]: the sub-grid film's drag per unit velocity.
+pub fn film_drag(p: &TubeProblem, s: &CfdSettings) -> f64 {
+    let shape = capsule::geometry::CapsuleShape {
+        radius: p.capsule_radius,
+        end_semi_axis: p.end_semi_axis,
+        cylinder_length: p.cylinder_length,
+    };
+    let c = |h: f64| capsule::reduced_fluid::film_coefficient(&shape, p.lumen_radius, p.depth, h);
+    p.liquid.mu * (c(s.film) - c(s.clearance)).max(0.0)
 }
 
 fn flow_error(t: f64, e: FlowError) -> FluidError {
@@ -89,6 +131,10 @@ impl CfdFluid {
             settings,
             m_a: 0.0,
             f0: 0.0,
+            film_drag: film_drag(&problem, &settings),
+            u_ref: 0.0,
+            drag: 0.0,
+            drag_sums: (0.0, 0.0),
             last_pressure: 0.0,
             last_viscous: 0.0,
             fy: 0.0,
@@ -227,6 +273,10 @@ impl CfdFluid {
             self.solver
                 .set_body_velocity(TUBE, [-u_end, 0.0, 0.0])
                 .map_err(|e| flow_error(t, e))?;
+            // the pool far ahead and behind, at rest in the lab
+            let ends = self.layout.ends(-u_end);
+            self.solver.bc[0] = ends;
+            self.solver.bc[1] = ends;
             self.solver.step(dt).map_err(|e| flow_error(t, e))?;
             t += dt;
             self.stats.steps += 1;
@@ -254,15 +304,15 @@ impl FluidModel for CfdFluid {
         self.m_a
     }
 
-    fn axial_force(&self, _u: f64) -> f64 {
-        self.f0
+    fn axial_force(&self, u: f64) -> f64 {
+        self.f0 - self.drag * (u - self.u_ref) - self.film_drag * u
     }
 
-    fn breakdown(&self, _u: f64) -> ForceBreakdown {
-        // shear = the viscous traction; the pressure part (blockage and form drag
-        // together, less the added-mass reaction) in `blockage`
+    fn breakdown(&self, u: f64) -> ForceBreakdown {
+        // shear = the viscous traction plus the sub-grid film; the pressure part
+        // (blockage and form drag together, less the added-mass reaction) in `blockage`
         ForceBreakdown {
-            shear: self.last_viscous,
+            shear: self.last_viscous - self.film_drag * u,
             blockage: self.f0 - self.last_viscous,
             form: 0.0,
         }
@@ -302,6 +352,17 @@ impl FluidModel for CfdFluid {
                 .map_err(|e| flow_error(motion.t1, e))?;
         }
         self.read_loads(motion.a);
+        self.u_ref = motion.u;
+        let (fu, uu) = self.drag_sums;
+        self.drag_sums = (
+            0.9 * fu + self.f0 * motion.u,
+            0.9 * uu + motion.u * motion.u,
+        );
+        self.drag = if self.drag_sums.1 > 0.0 {
+            (-self.drag_sums.0 / self.drag_sums.1).max(0.0)
+        } else {
+            0.0
+        };
         self.snapshots_due(motion.t1, motion.u)
     }
 }

@@ -4,9 +4,12 @@
 //!
 //! Axes: x along the tube, y up, z across. Only z >= 0 is simulated: the vertical
 //! mid-plane through the axis is a symmetry plane, so every force and volume of the
-//! grid is half the capsule's. The ends x = 0, L are periodic: a capsule in a long tube
-//! whose pool is undisturbed far ahead and far behind at the same level (the domain
-//! length is the parameter to converge; the pile-up ahead needs room).
+//! grid is half the capsule's. The ends x = 0, L are the undisturbed pool far ahead and
+//! far behind ([`flow::Bc::Pool`]): liquid below the initial level and gas above cross
+//! them at -U(t), at rest in the lab, so the liquid the capsule pushes piles up inside
+//! the domain instead of streaming round it (periodic ends let a short pool travel with
+//! the capsule). The domain length is the parameter to converge: the bow wave and the
+//! trough must stay inside.
 //!
 //! The lumen is the tube's inner radius less the intestine layer (the layer is solid
 //! here; its compliance lives in the capsule model's wall contact). The capsule lies on
@@ -46,7 +49,7 @@ pub struct TubeProblem {
 pub struct CfdSettings {
     /// Cell size h \[m\].
     pub cell: f64,
-    /// Domain length along the tube \[m\] (periodic).
+    /// Domain length along the tube \[m\].
     pub length: f64,
     /// Gap between the capsule and the lumen's bottom \[m\].
     pub clearance: f64,
@@ -54,6 +57,11 @@ pub struct CfdSettings {
     pub coupling_interval: f64,
     /// Couplings between two refreshes of the added mass (>= 1).
     pub added_mass_every: usize,
+    /// Thickness of the real film under the capsule \[m\], below the resolved
+    /// `clearance`: the sub-grid lubrication model adds the shear that the thinner
+    /// film carries beyond the resolved gap's ([`crate::cfd_fluid`]). Equal to the
+    /// clearance: no sub-grid film.
+    pub film: f64,
 }
 
 /// Where the solids and the liquid lie on the grid.
@@ -127,37 +135,60 @@ impl Layout {
         ]
     }
 
-    /// Liquid fraction per cell for a flat surface at `surface_y`.
-    pub fn liquid_fraction(&self) -> Option<Vec<f64>> {
-        let ys = self.surface_y?;
+    /// Liquid fraction per cell for a flat surface at `surface_y` (all liquid when
+    /// full).
+    pub fn liquid_fraction(&self) -> Vec<f64> {
         let g = self.grid;
-        Some(
-            (0..g.cells())
-                .map(|id| {
-                    let j = (id / g.nx) % g.ny;
-                    ((ys - j as f64 * g.h) / g.h).clamp(0.0, 1.0)
-                })
-                .collect(),
-        )
+        let ys = self.surface_y.unwrap_or(g.h * (g.ny + 1) as f64);
+        (0..g.cells())
+            .map(|id| {
+                let j = (id / g.nx) % g.ny;
+                ((ys - j as f64 * g.h) / g.h).clamp(0.0, 1.0)
+            })
+            .collect()
     }
 
-    /// Builds the solver: periodic ends, the mid-plane a symmetry plane, walls
+    /// The ends' condition with the fluid crossing them at `u` along x.
+    pub fn ends(&self, u: f64) -> Bc {
+        Bc::Pool {
+            velocity: [u, 0.0, 0.0],
+            // a full tube: liquid everywhere
+            surface: self
+                .surface_y
+                .unwrap_or(self.grid.h * (self.grid.ny + 1) as f64),
+        }
+    }
+
+    /// Builds the solver: the pool's ends at rest, the mid-plane a symmetry plane, walls
     /// elsewhere (inside the tube's solid), implicit viscosity (the film's viscous
-    /// limit would otherwise set the step), water/air with surface tension when the
-    /// tube is partly filled, single phase when full.
+    /// limit would otherwise set the step), liquid and gas with surface tension. A full
+    /// tube runs the two-phase step too, all liquid: its single-stage-combination
+    /// (Heun) form sees the ends' velocity, which changes with U(t), at the step's end;
+    /// the single-phase step averages two stages and would see it half a step late
+    /// (a spurious push rho V A on the capsule in a closed tube).
     pub fn solver(&self, p: &TubeProblem) -> Result<Solver, FlowError> {
         let wall = Bc::Wall { velocity: [0.0; 3] };
-        let bc = [Bc::Periodic, Bc::Periodic, wall, wall, Bc::Symmetry, wall];
-        let mut b = SolverBuilder::new(self.grid, bc, p.liquid)
+        let bc = [
+            self.ends(0.0),
+            self.ends(0.0),
+            wall,
+            wall,
+            Bc::Symmetry,
+            wall,
+        ];
+        let b = SolverBuilder::new(self.grid, bc, p.liquid)
             .control(StepControl {
                 implicit_viscosity: true,
                 ..Default::default()
             })
             .gravity([0.0, -p.gravity, 0.0])
-            .bodies(self.bodies(p), 4);
-        if let Some(c) = self.liquid_fraction() {
-            b = b.two_phase(c, p.liquid, p.gas).surface_tension(p.sigma);
-        }
+            .bodies(self.bodies(p), 4)
+            .two_phase(self.liquid_fraction(), p.liquid, p.gas)
+            .surface_tension(if self.surface_y.is_some() {
+                p.sigma
+            } else {
+                0.0
+            });
         b.build()
     }
 }
@@ -195,13 +226,14 @@ mod tests {
             clearance: 1e-3,
             coupling_interval: 5e-4,
             added_mass_every: 10,
+            film: 1e-3,
         };
         let l = Layout::new(&p, &s);
         assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (30, 14, 7));
         assert!((l.bottom_y - 2e-3).abs() < 1e-15);
         assert!((l.capsule_centre[1] - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-15);
         // the liquid column equals the depth
-        let c = l.liquid_fraction().unwrap();
+        let c = l.liquid_fraction();
         let col: f64 = (0..l.grid.ny).map(|j| c[l.grid.c(0, j, 0)]).sum::<f64>() * s.cell;
         assert!((col - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
         assert!(Layout::new(&problem(0.03), &s).surface_y.is_none());

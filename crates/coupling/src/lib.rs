@@ -8,9 +8,10 @@
 
 pub mod cfd_fluid;
 pub mod domain;
+pub mod settling;
 pub mod snapshots;
 
-pub use cfd_fluid::{CfdFluid, CfdStats};
+pub use cfd_fluid::{film_drag, CfdFluid, CfdStats};
 pub use domain::{CfdSettings, Layout, TubeProblem};
 pub use snapshots::{Collected, MidPlane, Sink, SnapshotPlan};
 
@@ -46,6 +47,7 @@ pub fn from_case(case: &Case) -> Result<(TubeProblem, CfdSettings), CaseError> {
             clearance: k.clearance,
             coupling_interval: k.coupling_interval,
             added_mass_every: k.added_mass_every as usize,
+            film: k.film,
         },
     ))
 }

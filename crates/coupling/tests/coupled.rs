@@ -30,6 +30,7 @@ fn settings(cell: f64, clearance: f64, length: f64) -> CfdSettings {
         clearance,
         coupling_interval: 5e-4,
         added_mass_every: 1,
+        film: clearance,
     }
 }
 
@@ -77,7 +78,11 @@ fn pull(m: f64, force: f64, n: usize, implicit: bool) -> Vec<f64> {
     let mut out = Vec::new();
     for _ in 0..n {
         let u_new = if implicit {
-            u + dt * (force + f.axial_force(u)) / (m + f.added_mass())
+            // backward Euler on the model's force, linear in u over the interval:
+            // F_0(u) = A + B u
+            let (a0, b) = (f.axial_force(0.0), f.axial_force(1.0) - f.axial_force(0.0));
+            let mm = m + f.added_mass();
+            (mm * u + dt * (force + a0)) / (mm - dt * b)
         } else {
             // F_flow = F_0 - m_a a: the flow's force, reaction to the last acceleration
             let f_flow = f.axial_force(u) - f.added_mass() * a;
@@ -105,7 +110,7 @@ fn pull(m: f64, force: f64, n: usize, implicit: bool) -> Vec<f64> {
 
 #[test]
 fn a_shell_lighter_than_its_added_mass_is_stable_only_with_the_added_mass_implicit() {
-    // m_a of this capsule in the full tube is ~0.7 g; the displaced liquid ~2.2 g.
+    // m_a of this capsule in the full closed tube is ~1 g; the displaced liquid 2.2 g.
     let (m, force, n) = (0.3e-3, 5e-3, 24);
     let good = pull(m, force, n, true);
     assert_eq!(good.len(), n, "{good:?}");

@@ -30,6 +30,16 @@ pub enum Bc {
         /// Volume fraction of the entering fluid.
         fraction: f64,
     },
+    /// A stratified stream crossing the side at a prescribed velocity, as an
+    /// undisturbed pool seen from a moving frame: liquid below the height `surface`
+    /// (along y), gas above. Entering fluid carries that layering; leaving fluid
+    /// carries what is inside. Like [`Bc::Inflow`] otherwise.
+    Pool {
+        /// Velocity of the fluid on the side (into or out of the domain).
+        velocity: [f64; 3],
+        /// Height of the pool's free surface (y).
+        surface: f64,
+    },
     /// Plane-Poiseuille inflow of liquid: normal velocity 4 u_max s (1 - s), s in
     /// \[0, 1\] the position across the side along the next axis (y for the x sides, z
     /// for the y sides, x for the z sides); zero tangential velocity.
@@ -60,7 +70,7 @@ impl Bc {
     /// interior value next to it: the boundary value is the mean of the two.
     pub fn tangential_ghost(&self, component: usize, interior: f64) -> f64 {
         match self {
-            Bc::Wall { velocity } | Bc::Inflow { velocity, .. } => {
+            Bc::Wall { velocity } | Bc::Inflow { velocity, .. } | Bc::Pool { velocity, .. } => {
                 2.0 * velocity[component] - interior
             }
             Bc::ParabolicInflow { .. } => -interior,
@@ -82,7 +92,7 @@ impl Bc {
     pub fn normal_velocity(&self, normal: usize) -> Option<f64> {
         match self {
             Bc::Wall { .. } | Bc::FreeSlip | Bc::Symmetry => Some(0.0),
-            Bc::Inflow { velocity, .. } => Some(velocity[normal]),
+            Bc::Inflow { velocity, .. } | Bc::Pool { velocity, .. } => Some(velocity[normal]),
             // the profile's mean; see `normal_velocity_at` for the local value
             Bc::ParabolicInflow { u_max } => Some(2.0 / 3.0 * u_max),
             Bc::Outflow | Bc::Periodic => None,

@@ -189,6 +189,12 @@ impl<'a> Fractions<'a> {
             q[a] = match self.bc[side] {
                 Bc::Periodic => x.rem_euclid(n[a]) as usize,
                 Bc::Inflow { fraction, .. } => return fraction,
+                Bc::Pool { surface, .. } => {
+                    // the ghost cell's liquid part under a flat surface
+                    let j = if a == 1 { x } else { idx[1].clamp(0, n[1] - 1) };
+                    let y0 = self.g.origin[1] + j as f64 * self.g.h;
+                    return ((surface - y0) / self.g.h).clamp(0.0, 1.0);
+                }
                 Bc::ParabolicInflow { .. } => return 1.0,
                 _ if self.cot[side] != 0.0 => {
                     let (k, row) = if x < 0 {

@@ -72,6 +72,10 @@ impl Solver {
                 velocity: [0.0; 3],
                 fraction,
             },
+            Bc::Pool { surface, .. } => Bc::Pool {
+                velocity: [0.0; 3],
+                surface,
+            },
             other => other,
         })
     }
