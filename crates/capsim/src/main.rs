@@ -100,7 +100,8 @@ enum Command {
         /// Run one flow case only and write OUT/NAME.md (and its plot) instead of the
         /// report: multigrid, throughput, static-drop, contact-angle, rising-bubble,
         /// dam-break, embedded-bodies (which includes confined-cylinder),
-        /// confined-cylinder or embedded-contact-angle.
+        /// confined-cylinder, embedded-contact-angle, coupled (which includes
+        /// settling-sphere and capsule-added-mass), settling-sphere or capsule-added-mass.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },

@@ -1,0 +1,165 @@
+//! Validation sections of the coupled capsule-flow solver (crate `coupling`): a sphere
+//! settling in a closed tube against Haberman & Sayre, and the capsule's buoyancy and
+//! added mass in a full tube from the unit-acceleration solve, under grid refinement.
+
+use super::report::{Report, Target};
+use anyhow::Result;
+use capsule::fluid::FluidModel;
+use coupling::{CfdFluid, CfdSettings, TubeProblem};
+use std::fmt::Write as _;
+
+/// The two-way coupled sphere settling along a closed tube.
+pub(super) fn settling_section(s: &mut Report, quick: bool) -> Result<()> {
+    let _ = writeln!(
+        s,
+        "### `settling-sphere`: a sphere settling in a closed liquid-filled tube, two-way coupled (Haberman & Sayre 1958)\n\n\
+         Density 2, lambda = a / R = 0.3, Stokes flow, mu = rho = 1, its weight less buoyancy set so that \
+         Haberman & Sayre's terminal velocity is 1. Simulated as the capsule is: in the sphere's frame, the \
+         tube wall sliding at -U(t), the liquid entering the far end at -U(t), the fluid feeling -A(t), the \
+         added mass of the unit-acceleration solve on the rigid body's side, F_0 from the flow \
+         (`coupling::settling`). The terminal velocity is read at the end (t = 0.4, ~10 viscous times of the \
+         gap). Target: within 2 % of Haberman & Sayre at 4.3 cells per radius; on the quick grid (2.2 cells \
+         per radius, where the steady drag itself is 6 % low) the coupled run must settle at the velocity of \
+         that grid's steady drag (`sphere-in-tube`) to 0.5 %.\n\n\
+         | cells per radius | U_end | Haberman & Sayre | error | steady drag's U on this grid | coupled / steady - 1 | m_a / rho V | change over the last tenth | time |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let n = if quick { 8 } else { 16 };
+    let t = std::time::Instant::now();
+    let r = coupling::settling::settling_sphere(0.3, n, 0.4, 0.004)?;
+    let el = t.elapsed().as_secs_f64();
+    let steady = flow::cases::bodies::sphere_in_tube(0.3, n)?;
+    let u_steady = steady.k_exact / steady.k;
+    let _ = writeln!(
+        s,
+        "| {:.1} | {:.4} | 1 | {:+.2} % | {:.4} | {:+.2e} | {:.3} | {:.0e} | {el:.0} s |\n",
+        r.cells_per_radius,
+        r.u_end,
+        100.0 * r.rel_error(),
+        u_steady,
+        r.u_end / u_steady - 1.0,
+        r.added_mass_coefficient,
+        r.last_change
+    );
+    s.check(
+        "settling-sphere",
+        format!(
+            "abs(U_end / Haberman & Sayre - 1), {:.1} cells per radius",
+            r.cells_per_radius
+        ),
+        r.rel_error().abs(),
+        Target::AtMost(0.02),
+        !quick,
+    );
+    s.check(
+        "settling-sphere",
+        format!(
+            "abs(U_end / steady-drag U - 1), {:.1} cells per radius",
+            r.cells_per_radius
+        ),
+        (r.u_end / u_steady - 1.0).abs(),
+        Target::AtMost(0.005),
+        true,
+    );
+    Ok(())
+}
+
+fn full_tube(cell: f64) -> (TubeProblem, CfdSettings) {
+    let p = TubeProblem {
+        capsule_radius: 5.5e-3,
+        cylinder_length: 15e-3,
+        end_semi_axis: 5.5e-3,
+        lumen_radius: 12e-3,
+        depth: 0.03,
+        liquid: flow::Fluid {
+            rho: 1060.0,
+            mu: 0.3,
+        },
+        gas: flow::Fluid {
+            rho: 1.25,
+            mu: 1.8e-5,
+        },
+        sigma: 0.07275,
+        gravity: 9.81,
+    };
+    let st = CfdSettings {
+        cell,
+        length: 0.06,
+        clearance: 3e-3,
+        coupling_interval: 5e-4,
+        added_mass_every: 1,
+        film: 3e-3,
+    };
+    (p, st)
+}
+
+/// The capsule at rest in a full closed tube: Archimedes and the added mass.
+pub(super) fn capsule_added_mass_section(s: &mut Report, quick: bool) -> Result<()> {
+    let (p0, _) = full_tube(1e-3);
+    let r = p0.capsule_radius;
+    let volume = std::f64::consts::PI * r * r * (p0.cylinder_length + 4.0 / 3.0 * p0.end_semi_axis);
+    let archimedes = p0.liquid.rho * p0.gravity * volume;
+    let rho_v = p0.liquid.rho * volume;
+    let _ = writeln!(
+        s,
+        "### `capsule-added-mass`: the capsule at rest in a full, closed tube (the CFD's set-up)\n\n\
+         The baseline capsule (26 x 11 mm, L_a = 5.5 mm) 3 mm above the bottom of the 24 mm lumen, full of \
+         liquid (1060 kg/m^3), the ends closed (the pool's ends at rest), 60 mm of tube, half domain. Vertical \
+         force from the first step's (hydrostatic) pressure against Archimedes rho g V = {archimedes:.5e} N; \
+         added mass from one projection of a unit acceleration (`flow::Solver::added_mass`) as the grid is \
+         refined (no closed form: a closed tube forces the displaced liquid back through the annulus, so m_a \
+         exceeds the unbounded prolate spheroid's 0.2 rho V). Targets: buoyancy within 1 % on the finest \
+         grid; the added mass's change between the two finest grids below 2 %.\n\n\
+         | cell [mm] | cells | vertical force [N] | / Archimedes - 1 | added mass [kg] | m_a / rho V | change from the coarser grid |\n|---|---|---|---|---|---|---|"
+    );
+    let cells: &[f64] = if quick {
+        &[2e-3, 1.5e-3]
+    } else {
+        &[2e-3, 1.5e-3, 1e-3, 0.75e-3]
+    };
+    let mut prev: Option<f64> = None;
+    let mut last = (0.0, 0.0);
+    for &h in cells {
+        let (p, st) = full_tube(h);
+        let f = CfdFluid::new(p, st)?;
+        let (fy, ma) = (f.vertical_force(), f.added_mass());
+        let change = prev.map(|m| ma / m - 1.0);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {fy:.5e} | {:+.2} % | {ma:.4e} | {:.3} | {} |",
+            1e3 * h,
+            f.cells(),
+            100.0 * (fy / archimedes - 1.0),
+            ma / rho_v,
+            change.map_or(String::new(), |c| format!("{:+.2} %", 100.0 * c))
+        );
+        last = (fy / archimedes - 1.0, change.unwrap_or(f64::NAN));
+        prev = Some(ma);
+    }
+    let finest = 1e3 * cells[cells.len() - 1];
+    s.check(
+        "capsule-added-mass",
+        format!("abs(buoyancy / Archimedes - 1), {finest} mm cells"),
+        last.0.abs(),
+        Target::AtMost(0.01),
+        !quick,
+    );
+    s.check(
+        "capsule-added-mass",
+        format!("abs(added-mass change), the two finest grids (to {finest} mm)"),
+        last.1.abs(),
+        Target::AtMost(0.02),
+        !quick,
+    );
+    let _ = writeln!(s);
+    Ok(())
+}
+
+/// Both coupled sections under one heading.
+pub(super) fn coupled_section(s: &mut Report, quick: bool) -> Result<()> {
+    let _ = writeln!(
+        s,
+        "## Coupled capsule and flow (crate `coupling`)\n"
+    );
+    capsule_added_mass_section(s, quick)?;
+    settling_section(s, quick)
+}
