@@ -201,6 +201,7 @@ fn real_main(cli: Cli) -> Result<()> {
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_else(|| "default".into())
             });
+            output::check_name(&name, "--name")?;
             let pb = progress_bar(1000, "simulating");
             let field_dir = out.join(format!("{name}_fields"));
             let f = runner::run_case_with_pictures(
@@ -209,13 +210,9 @@ fn real_main(cli: Cli) -> Result<()> {
                 &field_dir,
             )?;
             pb.finish_and_clear();
-            runner::write_run(&out, &name, &c, &f)?;
+            let files = runner::write_run(&out, &name, &c, &f)?;
             print!("{}", runner::describe(&f.summary));
-            println!(
-                "wrote {0}/{1}.csv, {0}/{1}.json, {0}/{1}.png",
-                out.display(),
-                name
-            );
+            println!("wrote {} in {}", files.join(", "), out.display());
             if let Some(cfd) = &f.cfd {
                 let files = runner::write_cfd_pictures(&out, &name, &c, cfd, &field_dir)?;
                 if !files.is_empty() {
@@ -266,6 +263,13 @@ fn real_main(cli: Cli) -> Result<()> {
             set,
         } => {
             if let Some(j) = jobs {
+                let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+                if j == 0 || j > 4 * cores {
+                    bail!(
+                        "--jobs {j}: must be in [1, {}] (4 x the {cores} cores here)",
+                        4 * cores
+                    );
+                }
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(j.max(1))
                     .build_global()
@@ -317,5 +321,25 @@ mod tests {
         )
         .unwrap();
         assert_eq!(c.fluid.cfd.clearance, 2e-3);
+    }
+
+    #[test]
+    fn output_csv_false_writes_no_csv_and_says_so() {
+        let c = load_case_with(
+            None,
+            &[
+                "output.csv=false".into(),
+                "time.actuation=0.02".into(),
+                "time.settle=0.01".into(),
+            ],
+        )
+        .unwrap();
+        let dir = std::env::temp_dir().join(format!("capsim-nocsv-{}", std::process::id()));
+        let f = runner::run_case(&c, &mut |_| {}).unwrap();
+        let files = runner::write_run(&dir, "r", &c, &f).unwrap();
+        assert!(!dir.join("r.csv").exists());
+        assert!(!files.iter().any(|f| f.ends_with(".csv")), "{files:?}");
+        assert!(files.contains(&"r.json".to_string()) && dir.join("r.json").exists());
+        std::fs::remove_dir_all(dir).ok();
     }
 }

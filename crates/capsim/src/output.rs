@@ -16,16 +16,39 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .unwrap_or(Path::new("."));
     fs::create_dir_all(dir).with_context(|| format!("creating directory {}", dir.display()))?;
     let tmp = tmp_path(path);
-    {
+    let result = (|| -> Result<()> {
         let mut f =
             fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         f.write_all(bytes)
             .with_context(|| format!("writing {}", tmp.display()))?;
         f.sync_all().ok();
+        drop(f);
+        fs::rename(&tmp, path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    })();
+    if result.is_err() {
+        // a failed write leaves nothing behind
+        fs::remove_file(&tmp).ok();
     }
-    fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    Ok(())
+    result
+}
+
+/// Checks that `name` (a run's or a sweep's) names a file inside the output folder:
+/// not empty, no path separators or `..`, not hidden, printable, at most 100 bytes.
+pub fn check_name(name: &str, what: &str) -> Result<()> {
+    let ok = !name.is_empty()
+        && name.len() <= 100
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_alphanumeric() || "-_.+=@,".contains(c));
+    if ok {
+        Ok(())
+    } else {
+        anyhow::bail!(
+            "{what} = {name:?}: a name must stay inside --out: 1 to 100 letters, digits or -_.+=@, (no path separators, not starting with a dot)"
+        )
+    }
 }
 
 /// The temporary sibling used while writing `path`.
@@ -80,6 +103,40 @@ mod tests {
         write_atomic(&p, b"{}").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"{}");
         assert!(!tmp_path(&p).exists());
+        fs::remove_dir_all(dir).ok();
+    }
+
+    #[test]
+    fn names_stay_inside_the_output_folder() {
+        for bad in [
+            "",
+            "../../x",
+            "/tmp/x",
+            "a/b",
+            ".hidden",
+            "a\\b",
+            "x\ny",
+            &"n".repeat(101),
+        ] {
+            assert!(check_name(bad, "--name").is_err(), "{bad:?} accepted");
+        }
+        for good in ["default", "run-1", "h1.0_f2e-4", "case=3"] {
+            check_name(good, "--name").unwrap();
+        }
+    }
+
+    #[test]
+    fn a_failed_write_leaves_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("capsim-atomic-{}", std::process::id()));
+        let target = dir.join("occupied");
+        fs::create_dir_all(target.join("inner")).unwrap();
+        // renaming a file onto a non-empty directory fails after the temporary exists
+        assert!(write_atomic(&target, b"x").is_err());
+        let left: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(left, vec!["occupied".to_string()], "{left:?}");
         fs::remove_dir_all(dir).ok();
     }
 }

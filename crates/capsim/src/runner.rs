@@ -87,11 +87,20 @@ pub fn write_cfd_pictures(
 }
 
 /// Writes `<dir>/<name>.csv`, `.json` and `.png`.
-pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<()> {
-    write_atomic(
-        &dir.join(format!("{name}.csv")),
-        samples_csv(&f.output.samples).as_bytes(),
-    )?;
+/// Writes what the case's `[output]` asks for (the JSON summary always); returns the
+/// files written.
+pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<Vec<String>> {
+    let mut written = Vec::new();
+    let mut file = |n: String| -> std::path::PathBuf {
+        written.push(n.clone());
+        dir.join(n)
+    };
+    if case.output.csv {
+        write_atomic(
+            &file(format!("{name}.csv")),
+            samples_csv(&f.output.samples).as_bytes(),
+        )?;
+    }
     let json = serde_json::json!({
         "summary": f.summary,
         "case": case,
@@ -99,11 +108,11 @@ pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<()
         "capsim_version": env!("CARGO_PKG_VERSION"),
     });
     write_atomic(
-        &dir.join(format!("{name}.json")),
+        &file(format!("{name}.json")),
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
     if !case.output.png {
-        return Ok(());
+        return Ok(written);
     }
     let t0 = case.time.settle;
     let disp: Vec<(f64, f64)> = f
@@ -119,7 +128,7 @@ pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<()
         .map(|s| (s.t - t0, 1e3 * s.x_magnet))
         .collect();
     draw(
-        &dir.join(format!("{name}.png")),
+        &file(format!("{name}.png")),
         &[Panel {
             title: format!(
                 "{:.0} Hz, duty {:.2}, coverage {:.0} %, {:.2} Pa s",
@@ -156,7 +165,7 @@ pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<()
                 .collect()
         };
         draw(
-            &dir.join(format!("{name}_pressure.png")),
+            &file(format!("{name}_pressure.png")),
             &[Panel {
                 title: "capsule surface pressure (gauge), from the flow".into(),
                 xlabel: "time since actuation start [s]".into(),
@@ -176,7 +185,7 @@ pub fn write_run(dir: &Path, name: &str, case: &Case, f: &Finished) -> Result<()
         )
         .context("drawing the surface-pressure plot")?;
     }
-    Ok(())
+    Ok(written)
 }
 
 /// Human-readable lines for the terminal.

@@ -152,9 +152,79 @@ fn axes(sf: &SweepFile) -> Result<Vec<Axis>> {
                 }
             }
         }
+        for k in &keys {
+            if out.iter().any(|a: &Axis| a.keys.contains(k))
+                || keys.iter().filter(|x| *x == k).count() > 1
+            {
+                bail!(
+                    "sweep axis {} sets `{k}`, which another axis (or this one) sets too: one would silently override the other",
+                    i + 1
+                );
+            }
+        }
         out.push(Axis { keys, values });
     }
     Ok(out)
+}
+
+/// What a plot draws, checked before any case runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Quantity {
+    Displacement,
+    MeanSpeed,
+    SurfacePressureMax,
+    StickFraction,
+    PeakImpact,
+}
+
+impl Quantity {
+    /// The plot's quantity, refused where its kind has no such series: curves exist for
+    /// the displacement and the surface pressure only (the time series kept per case).
+    fn of(plot: &PlotSpec) -> Result<Self> {
+        let q = match plot.quantity.as_str() {
+            "displacement" => Self::Displacement,
+            "mean_speed" => Self::MeanSpeed,
+            "surface_pressure_max" | "surface_pressure" => Self::SurfacePressureMax,
+            "stick_fraction" => Self::StickFraction,
+            "peak_impact" => Self::PeakImpact,
+            q => bail!("plot quantity `{q}` is not one of displacement, mean_speed, surface_pressure_max, surface_pressure, stick_fraction, peak_impact"),
+        };
+        if plot.kind == PlotKind::Curves
+            && !matches!(q, Self::Displacement | Self::SurfacePressureMax)
+        {
+            bail!(
+                "a `curves` plot draws a quantity against time: displacement or surface_pressure_max, not `{}` (use kind = \"final\")",
+                plot.quantity
+            );
+        }
+        Ok(q)
+    }
+
+    /// Axis label and scale from SI.
+    fn label(self) -> (&'static str, f64) {
+        match self {
+            Self::Displacement => ("displacement [mm]", 1e3),
+            Self::MeanSpeed => ("mean speed [mm/s]", 1e3),
+            Self::SurfacePressureMax => ("max surface pressure [Pa]", 1.0),
+            Self::StickFraction => ("fraction of time stuck", 1.0),
+            Self::PeakImpact => ("peak impact force [mN]", 1e3),
+        }
+    }
+}
+
+/// Checks every plot against the axes before the sweep runs.
+fn check_plots(sf: &SweepFile, axes: &[Axis]) -> Result<()> {
+    for (n, plot) in sf.plot.iter().enumerate() {
+        let ctx = || format!("[[plot]] {} ({})", n + 1, plot.quantity);
+        Quantity::of(plot).with_context(ctx)?;
+        axis_index(axes, &plot.panels, "panels").with_context(ctx)?;
+        axis_index(axes, &plot.lines, "lines").with_context(ctx)?;
+        let x = axis_index(axes, &plot.x, "x").with_context(ctx)?;
+        if plot.kind == PlotKind::Final && x.is_none() {
+            bail!("{}: a `final` plot needs `x`", ctx());
+        }
+    }
+    Ok(())
 }
 
 /// The base case of a sweep.
@@ -219,8 +289,10 @@ pub fn run_sweep(
     out: &Path,
     sets: &[(String, toml::Value)],
 ) -> Result<Vec<Point>> {
+    crate::output::check_name(&sf.name, "the sweep's name")?;
     let mut base = base_case(sf, dir)?;
     let axes = axes(sf)?;
+    check_plots(sf, &axes)?;
     for (k, _) in sets {
         if axes.iter().any(|a| a.keys.contains(k)) {
             bail!(
@@ -357,6 +429,13 @@ fn write_outputs(sf: &SweepFile, axes: &[Axis], points: &[Point], dir: &Path) ->
         dir.display(),
         sf.plot.len()
     );
+    if !points.is_empty() && failed == points.len() {
+        bail!(
+            "every case of the sweep `{}` failed (the first: {})",
+            sf.name,
+            points[0].result.as_ref().err().map_or("", |e| e.as_str())
+        );
+    }
     for p in points.iter().filter(|p| p.result.is_err()) {
         let what: Vec<String> = axes
             .iter()
@@ -394,14 +473,8 @@ fn make_plot(
     let xi = axis_index(axes, &plot.x, "x")?;
     let npanels = pi.map(|i| axes[i].values.len()).unwrap_or(1);
     let title = sf.title.clone().unwrap_or_else(|| sf.name.clone());
-    let (ylabel, scale) = match plot.quantity.as_str() {
-        "displacement" => ("displacement [mm]", 1e3),
-        "mean_speed" => ("mean speed [mm/s]", 1e3),
-        "surface_pressure_max" | "surface_pressure" => ("max surface pressure [Pa]", 1.0),
-        "stick_fraction" => ("fraction of time stuck", 1.0),
-        "peak_impact" => ("peak impact force [mN]", 1e3),
-        q => bail!("plot quantity `{q}` is not one of displacement, mean_speed, surface_pressure_max, surface_pressure, stick_fraction, peak_impact"),
-    };
+    let quantity = Quantity::of(plot)?;
+    let (ylabel, scale) = quantity.label();
     let mut panels = Vec::new();
     for p in 0..npanels {
         let in_panel: Vec<&Point> = points
@@ -431,10 +504,9 @@ fn make_plot(
                         .map(|&(t, x, pr)| {
                             (
                                 t,
-                                if plot.quantity == "displacement" {
-                                    scale * x
-                                } else {
-                                    pr
+                                match quantity {
+                                    Quantity::Displacement => scale * x,
+                                    _ => scale * pr,
                                 },
                             )
                         })
@@ -461,14 +533,14 @@ fn make_plot(
                         .filter(|pt| li.is_none_or(|i| pt.coords[i] == l))
                         .filter_map(|pt| {
                             let s = pt.result.as_ref().ok()?;
-                            let y = match plot.quantity.as_str() {
-                                "displacement" => s.displacement,
-                                "mean_speed" => s.mean_speed,
-                                "surface_pressure_max" => {
+                            let y = match quantity {
+                                Quantity::Displacement => s.displacement,
+                                Quantity::MeanSpeed => s.mean_speed,
+                                Quantity::SurfacePressureMax => {
                                     s.surface_pressure_max.unwrap_or(f64::NAN)
                                 }
-                                "stick_fraction" => s.stick_fraction,
-                                _ => s.peak_impact_front.max(s.peak_impact_back),
+                                Quantity::StickFraction => s.stick_fraction,
+                                Quantity::PeakImpact => s.peak_impact_front.max(s.peak_impact_back),
                             };
                             Some((
                                 axis_number(&axes[xi].keys[0], &axes[xi].values[pt.coords[xi]][0]),
@@ -610,6 +682,94 @@ mod tests {
         assert!(s.impacts_front > 0);
         let bad = [("drive.frequency".to_string(), toml::Value::Float(-1.0))];
         assert!(run_sweep(&sf, Path::new("."), &out, &bad).is_err());
+        std::fs::remove_dir_all(out).ok();
+    }
+
+    #[test]
+    fn plots_and_axes_are_checked_before_anything_runs() {
+        let sweep = |axes: &str, plot: &str| {
+            format!(
+                "name = \"p\"\n[base]\ntime = {{ actuation = 0.02 }}\n{axes}\n[[plot]]\n{plot}\n"
+            )
+        };
+        let axis = "[[axis]]\nkey = \"drive.duty\"\nvalues = [0.5, 0.8]\n";
+        let out = std::env::temp_dir().join(format!("capsim-sweep-plan-{}", std::process::id()));
+        // a curves plot of a quantity without a time series (it drew the pressure)
+        for q in ["mean_speed", "peak_impact", "stick_fraction"] {
+            let sf = parse(
+                &sweep(axis, &format!("kind = \"curves\"\nquantity = \"{q}\"")),
+                "t",
+            )
+            .unwrap();
+            let e = format!(
+                "{:#}",
+                run_sweep(&sf, Path::new("."), &out, &[]).err().unwrap()
+            );
+            assert!(e.contains("curves") && e.contains(q), "{e}");
+        }
+        // an unknown axis, a final plot without x
+        let sf = parse(
+            &sweep(
+                axis,
+                "kind = \"final\"\nquantity = \"displacement\"\nx = \"drive.nope\"",
+            ),
+            "t",
+        )
+        .unwrap();
+        assert!(run_sweep(&sf, Path::new("."), &out, &[]).is_err());
+        let sf = parse(
+            &sweep(axis, "kind = \"final\"\nquantity = \"displacement\""),
+            "t",
+        )
+        .unwrap();
+        assert!(run_sweep(&sf, Path::new("."), &out, &[]).is_err());
+        // the same key on two axes
+        let two = format!("{axis}[[axis]]\nkeys = [\"drive.frequency\", \"drive.duty\"]\nvalues = [[20.0, 0.3]]\n");
+        let sf = parse(
+            &sweep(
+                &two,
+                "kind = \"final\"\nquantity = \"displacement\"\nx = \"drive.frequency\"",
+            ),
+            "t",
+        )
+        .unwrap();
+        let e = format!(
+            "{:#}",
+            run_sweep(&sf, Path::new("."), &out, &[]).err().unwrap()
+        );
+        assert!(e.contains("drive.duty") && e.contains("override"), "{e}");
+        // a final plot of the surface pressure draws the surface pressure
+        let sf = parse(
+            &sweep(
+                axis,
+                "kind = \"final\"\nquantity = \"surface_pressure\"\nx = \"drive.duty\"",
+            ),
+            "t",
+        )
+        .unwrap();
+        let axes_ = axes(&sf).unwrap();
+        let pts = run_sweep(&sf, Path::new("."), &out, &[]).unwrap();
+        let panels = make_plot(&sf, &axes_, &pts, &sf.plot[0]).unwrap();
+        for (pt, (_, y)) in pts.iter().zip(&panels[0].series[0].points) {
+            let s = pt.result.as_ref().unwrap();
+            assert_eq!(*y, s.surface_pressure_max.unwrap());
+        }
+        assert!(panels[0].ylabel.contains("pressure"));
+        // every case failing is an error, not a success
+        let bad = "[[axis]]\nkey = \"drive.duty\"\nvalues = [1.5, 2.0]\n";
+        let sf = parse(
+            &sweep(
+                bad,
+                "kind = \"final\"\nquantity = \"displacement\"\nx = \"drive.duty\"",
+            ),
+            "t",
+        )
+        .unwrap();
+        let e = format!(
+            "{:#}",
+            run_sweep(&sf, Path::new("."), &out, &[]).err().unwrap()
+        );
+        assert!(e.contains("every case"), "{e}");
         std::fs::remove_dir_all(out).ok();
     }
 }

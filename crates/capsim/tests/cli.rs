@@ -156,3 +156,58 @@ fn validate_writes_a_fresh_folder_says_quick_and_never_overwrites_docs_when_quic
         .next()
         .is_none());
 }
+
+#[test]
+fn jobs_and_names_are_bounded() {
+    for jobs in ["0", "100000"] {
+        let o = capsim()
+            .args(["sweep", "scenario3", "--jobs", jobs])
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "--jobs {jobs} accepted");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--jobs"));
+    }
+    let dir = tmpdir("names");
+    for name in ["../../escape", "/tmp/abs", ""] {
+        let o = capsim()
+            .args(["run", "--name", name, "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "--name {name:?} accepted");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("inside --out"));
+    }
+    assert!(!dir.join("../../escape.json").exists());
+}
+
+#[test]
+fn set_overrides_a_key_and_rejects_a_bad_one() {
+    let dir = tmpdir("set");
+    let o = capsim()
+        .args([
+            "run",
+            "--set",
+            "time.actuation=0.02",
+            "--set",
+            "output.png=false",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json = std::fs::read_to_string(dir.join("default.json")).unwrap();
+    assert!(json.contains("\"actuation\": 0.02"), "{json}");
+    let o = capsim()
+        .args([
+            "check",
+            "--set",
+            "fluid.cfd.cell=1.0",
+            "--set",
+            "fluid.model=cfd",
+        ])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("fluid.cfd.cell"));
+}

@@ -156,10 +156,7 @@ pub(super) fn capsule_added_mass_section(s: &mut Report, quick: bool) -> Result<
 
 /// Both coupled sections under one heading.
 pub(super) fn coupled_section(s: &mut Report, quick: bool) -> Result<()> {
-    let _ = writeln!(
-        s,
-        "## Coupled capsule and flow (crate `coupling`)\n"
-    );
+    let _ = writeln!(s, "## Coupled capsule and flow (crate `coupling`)\n");
     capsule_added_mass_section(s, quick)?;
     settling_section(s, quick)
 }
