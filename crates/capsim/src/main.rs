@@ -44,6 +44,14 @@ enum Command {
         /// Set a case key, as in the file (repeatable): `--set fluid.model=cfd`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Continue a killed run from its checkpoint (the file `<out>/<name>.checkpoint`,
+        /// or the folder holding it); the case comes from the checkpoint.
+        #[arg(long, value_name = "PATH")]
+        resume: Option<PathBuf>,
+        /// Stop after the first checkpoint at or after this time [s], as if killed
+        /// (for testing resumption).
+        #[arg(long, hide = true)]
+        stop_after: Option<f64>,
     },
     /// Write the default case, with every key documented, for editing.
     Init {
@@ -160,6 +168,28 @@ pub fn load_case_with(path: Option<&Path>, sets: &[String]) -> Result<Case> {
     c.with_values(&sets).context("in the --set values")
 }
 
+/// The checkpoint file `path` names: the file itself, or the only `*.checkpoint` in
+/// the folder `path`.
+fn checkpoint_file(path: &Path) -> Result<PathBuf> {
+    if !path.is_dir() {
+        return Ok(path.to_path_buf());
+    }
+    let found: Vec<PathBuf> = std::fs::read_dir(path)
+        .with_context(|| format!("reading {}", path.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "checkpoint"))
+        .collect();
+    match found.as_slice() {
+        [one] => Ok(one.clone()),
+        [] => bail!("--resume {}: no *.checkpoint file there", path.display()),
+        _ => bail!(
+            "--resume {}: {} checkpoints there; name the file",
+            path.display(),
+            found.len()
+        ),
+    }
+}
+
 /// A progress bar on a terminal, hidden otherwise.
 pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     if std::io::stderr().is_terminal() {
@@ -193,21 +223,60 @@ fn real_main(cli: Cli) -> Result<()> {
             out,
             name,
             set,
+            resume,
+            stop_after,
         } => {
-            let c = load_case_with(case.as_deref(), &set)?;
-            let name = name.unwrap_or_else(|| {
-                case.as_deref()
-                    .and_then(|p| p.file_stem())
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| "default".into())
-            });
+            let (c, name, resume) = match resume {
+                None => {
+                    let c = load_case_with(case.as_deref(), &set)?;
+                    let name = name.unwrap_or_else(|| {
+                        case.as_deref()
+                            .and_then(|p| p.file_stem())
+                            .map(|s| s.to_string_lossy().into_owned())
+                            .unwrap_or_else(|| "default".into())
+                    });
+                    (c, name, None)
+                }
+                Some(path) => {
+                    let file = checkpoint_file(&path)?;
+                    let f = runner::CheckpointFile::read(&file)?;
+                    let c = Case::from_toml(&f.case).context("the checkpoint's case")?;
+                    if case.is_some() || !set.is_empty() {
+                        let given = load_case_with(case.as_deref(), &set)?;
+                        if given != c {
+                            bail!("--resume {}: the case given differs from the checkpoint's (leave out the case file and --set to use the checkpoint's)", file.display());
+                        }
+                    }
+                    if name.as_ref().is_some_and(|n| *n != f.name) {
+                        bail!("--resume: the checkpoint is of the run `{}`", f.name);
+                    }
+                    eprintln!(
+                        "resuming `{}` at t = {:.4} s from {}",
+                        f.name,
+                        f.checkpoint.time(),
+                        file.display()
+                    );
+                    (c, f.name, Some(f.checkpoint))
+                }
+            };
             output::check_name(&name, "--name")?;
             let pb = progress_bar(1000, "simulating");
             let field_dir = out.join(format!("{name}_fields"));
+            let every = (c.fluid.model == capsule::case::FluidKind::Cfd
+                && c.fluid.cfd.checkpoint_interval > 0.0)
+                .then_some(c.fluid.cfd.checkpoint_interval);
+            let ckpt = runner::Checkpointing {
+                file: out.join(format!("{name}.checkpoint")),
+                name: name.clone(),
+                every: every.or(stop_after.map(|_| 0.01)),
+                resume,
+                stop_after,
+            };
             let f = runner::run_case_with_pictures(
                 &c,
                 &mut |x| pb.set_position((1000.0 * x) as u64),
                 &field_dir,
+                ckpt,
             )?;
             pb.finish_and_clear();
             let files = runner::write_run(&out, &name, &c, &f)?;

@@ -29,17 +29,85 @@ pub fn run_case(case: &Case, progress: &mut dyn FnMut(f64)) -> Result<Finished> 
     })
 }
 
+/// A checkpoint on disk: the run's name and case with the loop's state.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct CheckpointFile {
+    /// Format version.
+    pub version: u32,
+    /// The run's name.
+    pub name: String,
+    /// The whole case, as TOML.
+    pub case: String,
+    /// The state.
+    pub checkpoint: capsule::simulation::Checkpoint,
+}
+
+/// The version [`CheckpointFile`]s are written with.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+impl CheckpointFile {
+    /// Reads a checkpoint file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path)
+            .with_context(|| format!("reading checkpoint {}", path.display()))?;
+        let f: Self = bincode::deserialize(&bytes)
+            .with_context(|| format!("{} is not a capsim checkpoint", path.display()))?;
+        if f.version != CHECKPOINT_VERSION {
+            anyhow::bail!(
+                "{}: checkpoint version {} (this capsim reads {CHECKPOINT_VERSION})",
+                path.display(),
+                f.version
+            );
+        }
+        Ok(f)
+    }
+}
+
+/// Checkpoints of one run: where, how often, and where to resume from.
+pub struct Checkpointing {
+    /// The checkpoint file (overwritten atomically at each checkpoint).
+    pub file: std::path::PathBuf,
+    /// The run's name, stored in the file.
+    pub name: String,
+    /// Simulated time between checkpoints (None: none).
+    pub every: Option<f64>,
+    /// Continue from this.
+    pub resume: Option<capsule::simulation::Checkpoint>,
+    /// Stop after the first checkpoint at or after this time (as a killed run).
+    pub stop_after: Option<f64>,
+}
+
 /// Runs a case; a CFD case takes its pictures and writes its 3-D fields into
-/// `field_dir` (as `fluid.cfd` asks).
+/// `field_dir` (as `fluid.cfd` asks), and checkpoints as `ckpt` says.
 pub fn run_case_with_pictures(
     case: &Case,
     progress: &mut dyn FnMut(f64),
     field_dir: &Path,
+    ckpt: Checkpointing,
 ) -> Result<Finished> {
     let sink = coupling::Sink::default();
     let external =
         |c: &Case| coupling::external_with(c, Some((sink.clone(), Some(field_dir.to_path_buf()))));
-    let (output, derived, fluid) = case.simulate_with(progress, &external)?;
+    let text = case.to_toml();
+    let mut write = |c: &capsule::simulation::Checkpoint| -> std::result::Result<(), String> {
+        let f = CheckpointFile {
+            version: CHECKPOINT_VERSION,
+            name: ckpt.name.clone(),
+            case: text.clone(),
+            checkpoint: c.clone(),
+        };
+        let bytes = bincode::serialize(&f).map_err(|e| e.to_string())?;
+        write_atomic(&ckpt.file, &bytes).map_err(|e| format!("{e:#}"))
+    };
+    let mut ctl = capsule::simulation::RunControl {
+        checkpoint_every: ckpt.every,
+        on_checkpoint: &mut write,
+        resume: ckpt.resume,
+        stop_after: ckpt.stop_after,
+    };
+    let (output, derived, fluid) = case.simulate_controlled(progress, &external, &mut ctl)?;
+    // the run is complete: its outputs replace the checkpoint
+    std::fs::remove_file(&ckpt.file).ok();
     let summary = Summary::new(case, &derived, &fluid, &output);
     let cfd = (case.fluid.model == capsule::case::FluidKind::Cfd)
         .then(|| std::mem::take(&mut *sink.lock().unwrap_or_else(|e| e.into_inner())));

@@ -211,3 +211,57 @@ fn set_overrides_a_key_and_rejects_a_bad_one() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("fluid.cfd.cell"));
 }
+
+#[test]
+fn a_killed_cfd_run_resumes_to_the_same_bits() {
+    let sets = [
+        "fluid.model=cfd",
+        "fluid.cfd.cell=2e-3",
+        "fluid.cfd.clearance=2e-3",
+        "fluid.cfd.length=0.05",
+        "fluid.cfd.pictures=[]",
+        "fluid.cfd.checkpoint_interval=0.005",
+        "time.settle=0.005",
+        "time.actuation=0.02",
+        "output.png=false",
+    ];
+    let run = |dir: &std::path::Path, extra: &[&str]| {
+        let mut c = capsim();
+        c.arg("run");
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        c.args(extra).arg("--out").arg(dir).output().unwrap()
+    };
+    let whole = tmpdir("ckpt-whole");
+    let o = run(&whole, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // a finished run leaves no checkpoint behind
+    assert!(!whole.join("default.checkpoint").exists());
+    let killed = tmpdir("ckpt-killed");
+    let o = run(&killed, &["--stop-after", "0.015"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("stopped after the checkpoint"));
+    assert!(killed.join("default.checkpoint").exists());
+    assert!(!killed.join("default.csv").exists());
+    // the case comes from the checkpoint
+    let o = capsim()
+        .args(["run", "--resume"])
+        .arg(&killed)
+        .arg("--out")
+        .arg(&killed)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("resuming"));
+    let a = std::fs::read(whole.join("default.csv")).unwrap();
+    let b = std::fs::read(killed.join("default.csv")).unwrap();
+    assert!(a == b, "the resumed run's time series differs");
+    // a different case is refused
+    let o = capsim()
+        .args(["run", "--set", "drive.frequency=20", "--resume"])
+        .arg(whole.join("nothing.checkpoint"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+}

@@ -1117,13 +1117,31 @@ impl Case {
         progress: &mut dyn FnMut(f64),
         external: &ExternalFluid<'_>,
     ) -> Result<(crate::simulation::RunOutput, Derived, String), RunError> {
+        let mut skip = |_: &crate::simulation::Checkpoint| Ok(());
+        let mut ctl = crate::simulation::RunControl {
+            checkpoint_every: None,
+            on_checkpoint: &mut skip,
+            resume: None,
+            stop_after: None,
+        };
+        self.simulate_controlled(progress, external, &mut ctl)
+    }
+
+    /// [`Case::simulate_with`] with checkpoints, or continued from one (`ctl`).
+    pub fn simulate_controlled(
+        &self,
+        progress: &mut dyn FnMut(f64),
+        external: &ExternalFluid<'_>,
+        ctl: &mut crate::simulation::RunControl,
+    ) -> Result<(crate::simulation::RunOutput, Derived, String), RunError> {
         let mut a = self.assemble_with(external)?;
-        let out = crate::simulation::run(
+        let out = crate::simulation::run_with(
             &mut a.system,
             a.fluid.as_mut(),
             &mut a.wall,
             &a.config,
             progress,
+            ctl,
         )?;
         Ok((out, a.derived, a.fluid.name().to_string()))
     }

@@ -30,6 +30,8 @@ pub struct CfdSpec {
     pub pictures: Vec<f64>,
     /// Also write the 3-D fields (.vti, .pvd) and the capsule surface (.vtp) then.
     pub fields: bool,
+    /// Simulated time between checkpoints of a run [s] (0: none).
+    pub checkpoint_interval: f64,
 }
 
 impl CfdSpec {
@@ -88,6 +90,14 @@ impl CfdSpec {
             self.clearance,
             false,
             "m (the sub-grid film, at most fluid.cfd.clearance)",
+        )?;
+        check(
+            "fluid.cfd.checkpoint_interval",
+            self.checkpoint_interval,
+            0.0,
+            1e3,
+            false,
+            "s (0: no checkpoints)",
         )?;
         for (i, &t) in self.pictures.iter().enumerate() {
             check(

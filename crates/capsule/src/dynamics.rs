@@ -101,7 +101,7 @@ pub struct System {
 }
 
 /// Which smooth vector field applies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Mode {
     /// PWM on.
     pub drive_on: bool,

@@ -49,7 +49,7 @@ impl ForceBreakdown {
 }
 
 /// Surface pressure summary [Pa, gauge relative to the gas].
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SurfacePressure {
     /// Largest pressure on the wetted capsule surface.
     pub max: f64,
@@ -96,6 +96,17 @@ pub trait FluidModel: Send {
 
     /// Advances the fluid over one coupling interval given the shell's motion.
     fn advance(&mut self, _motion: &ShellMotion) -> Result<(), FluidError> {
+        Ok(())
+    }
+
+    /// The model's evolving state as bytes, for checkpoints (None: it has none).
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+
+    /// Restores what [`FluidModel::save_state`] returned, into a model built from the
+    /// same case.
+    fn restore_state(&mut self, _bytes: &[u8]) -> Result<(), FluidError> {
         Ok(())
     }
 }

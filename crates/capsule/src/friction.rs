@@ -7,7 +7,7 @@
 //! transitions are located as events by [`crate::dynamics`].
 
 /// Sliding state of the shell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Slide {
     /// At rest, friction holding.
     Stick,

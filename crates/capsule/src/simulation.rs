@@ -32,7 +32,7 @@ pub struct RunConfig {
 }
 
 /// One output sample.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     /// Time [s].
     pub t: f64,
@@ -65,7 +65,7 @@ pub struct Sample {
 }
 
 /// A located impact: the start of a contact with a stop.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Impact {
     /// Time of first touch [s].
     pub t: f64,
@@ -79,7 +79,7 @@ pub struct Impact {
 }
 
 /// Energy bookkeeping over the whole run [J].
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyBudget {
     /// Work done by the magnetic force.
     pub input: f64,
@@ -100,7 +100,7 @@ pub struct EnergyBudget {
 }
 
 /// Impulse bookkeeping over the actuation [N s].
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImpulseBudget {
     /// Magnetic force (external, on the magnet).
     pub magnetic: f64,
@@ -117,7 +117,7 @@ pub struct ImpulseBudget {
 }
 
 /// Raw results of one run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RunOutput {
     /// Samples at the output interval.
     pub samples: Vec<Sample>,
@@ -169,6 +169,70 @@ pub enum SimError {
     /// The fluid model failed.
     #[error(transparent)]
     Fluid(#[from] FluidError),
+    /// A checkpoint could not be taken or written.
+    #[error("checkpoint at t = {t:.6} s failed: {reason}")]
+    Checkpoint {
+        /// Time [s].
+        t: f64,
+        /// Why.
+        reason: String,
+    },
+    /// Stopped after a checkpoint, as [`RunControl::stop_after`] asked.
+    #[error("stopped after the checkpoint at t = {t:.6} s (as asked)")]
+    Stopped {
+        /// Time [s].
+        t: f64,
+    },
+}
+
+/// Everything the time loop carries from one accepted step to the next, with the
+/// wall's memory and the fluid model's own state: a run continued from it
+/// ([`RunControl::resume`]) ends with the same bits as one that never stopped.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    s: State,
+    mode: Mode,
+    t: f64,
+    h: f64,
+    out: RunOutput,
+    e_start: f64,
+    s_act: Option<State>,
+    m_added_act: f64,
+    next_out: f64,
+    n_out: usize,
+    next_couple: Option<f64>,
+    couple_t0: f64,
+    couple_v0: f64,
+    last_progress: f64,
+    weight: f64,
+    next_checkpoint: f64,
+    m_added: f64,
+    normal_load: f64,
+    wall: (f64, f64),
+    /// The fluid model's state ([`FluidModel::save_state`]; None: it has none).
+    pub fluid: Option<Vec<u8>>,
+}
+
+impl Checkpoint {
+    /// Simulation time of the checkpoint [s].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+}
+
+/// Checkpoints and resumption of a run.
+pub struct RunControl<'a> {
+    /// Simulated time between checkpoints [s] (None: none). They are taken at the end
+    /// of the first step (for a fluid with state: the first coupling) at or after each
+    /// multiple.
+    pub checkpoint_every: Option<f64>,
+    /// Receives each checkpoint (to write it); an error stops the run.
+    pub on_checkpoint: &'a mut dyn FnMut(&Checkpoint) -> Result<(), String>,
+    /// Continue from this checkpoint instead of starting from rest (the same case).
+    pub resume: Option<Checkpoint>,
+    /// Stop with [`SimError::Stopped`] right after the first checkpoint at or after
+    /// this time, as a killed run would (tests of resumption).
+    pub stop_after: Option<f64>,
 }
 
 /// Runs the simulation from rest. `progress` is called with the fraction done.
@@ -179,11 +243,30 @@ pub fn run(
     cfg: &RunConfig,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunOutput, SimError> {
+    let mut skip = |_: &Checkpoint| Ok(());
+    let mut ctl = RunControl {
+        checkpoint_every: None,
+        on_checkpoint: &mut skip,
+        resume: None,
+        stop_after: None,
+    };
+    run_with(sys, fluid, wall, cfg, progress, &mut ctl)
+}
+
+/// [`run`] with checkpoints, or continued from one.
+pub fn run_with(
+    sys: &mut System,
+    fluid: &mut dyn FluidModel,
+    wall: &mut WallContact,
+    cfg: &RunConfig,
+    progress: &mut dyn FnMut(f64),
+    ctl: &mut RunControl,
+) -> Result<RunOutput, SimError> {
     let t_act = cfg.settle_time;
     let t_end = cfg.settle_time + cfg.actuation_time;
     sys.m_added = fluid.added_mass();
     // the capsule's weight less what the wall carries: the fluid's vertical force
-    let weight = sys.normal_load + fluid.vertical_force();
+    let mut weight = sys.normal_load + fluid.vertical_force();
     let mut s: State = [0.0; ix::N];
     // Magnet starts at the spring's rest travel (inside the gaps if y0 is).
     s[ix::XM] = sys.y0;
@@ -216,7 +299,7 @@ pub fn run(
         steps: 0,
         events: 0,
     };
-    let e_start = sys.stored_energy(mode, &s);
+    let mut e_start = sys.stored_energy(mode, &s);
     let mut s_act: Option<State> = None;
     let mut m_added_act = sys.m_added;
     let mut next_out: f64 = 0.0;
@@ -225,6 +308,31 @@ pub fn run(
     let mut couple_t0 = 0.0;
     let mut couple_v0 = 0.0;
     let mut last_progress: f64 = 0.0;
+    let mut next_checkpoint = ctl.checkpoint_every.unwrap_or(f64::INFINITY);
+    if let Some(c) = ctl.resume.take() {
+        if let Some(bytes) = &c.fluid {
+            fluid.restore_state(bytes)?;
+        }
+        s = c.s;
+        mode = c.mode;
+        t = c.t;
+        h = c.h;
+        out = c.out;
+        e_start = c.e_start;
+        s_act = c.s_act;
+        m_added_act = c.m_added_act;
+        next_out = c.next_out;
+        n_out = c.n_out;
+        next_couple = c.next_couple;
+        couple_t0 = c.couple_t0;
+        couple_v0 = c.couple_v0;
+        last_progress = c.last_progress;
+        weight = c.weight;
+        next_checkpoint = c.next_checkpoint;
+        sys.m_added = c.m_added;
+        sys.normal_load = c.normal_load;
+        wall.restore_memory(c.wall);
+    }
     // Round-off margin on times.
     let eps_t = 1e-12;
 
@@ -409,6 +517,40 @@ pub fn run(
             wall.advance(t - last_progress, sys.normal_load);
             last_progress = t;
             progress(t / t_end);
+        }
+        // Checkpoint: at the end of a step, after the fluid caught up with it.
+        let fluid_caught_up = next_couple.is_none_or(|_| couple_t0 == t);
+        if t >= next_checkpoint - eps_t && fluid_caught_up && t < t_end - eps_t {
+            let every = ctl.checkpoint_every.unwrap_or(f64::INFINITY);
+            while next_checkpoint <= t + eps_t {
+                next_checkpoint += every;
+            }
+            let c = Checkpoint {
+                s,
+                mode,
+                t,
+                h,
+                out: out.clone(),
+                e_start,
+                s_act,
+                m_added_act,
+                next_out,
+                n_out,
+                next_couple,
+                couple_t0,
+                couple_v0,
+                last_progress,
+                weight,
+                next_checkpoint,
+                m_added: sys.m_added,
+                normal_load: sys.normal_load,
+                wall: wall.memory(),
+                fluid: fluid.save_state(),
+            };
+            (ctl.on_checkpoint)(&c).map_err(|reason| SimError::Checkpoint { t, reason })?;
+            if ctl.stop_after.is_some_and(|ts| t >= ts - eps_t) {
+                return Err(SimError::Stopped { t });
+            }
         }
     }
     progress(1.0);

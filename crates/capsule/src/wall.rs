@@ -73,7 +73,7 @@ pub struct WallContact {
 }
 
 /// Contact quantities at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactState {
     /// Normal load on the wall [N].
     pub load: f64,
@@ -109,6 +109,17 @@ impl WallContact {
         };
         self.q = self.q * decay + dw * ramp;
         self.load = load;
+    }
+
+    /// The evolving part (load, internal variable), for checkpoints.
+    pub fn memory(&self) -> (f64, f64) {
+        (self.load, self.q)
+    }
+
+    /// Restores what [`WallContact::memory`] returned.
+    pub fn restore_memory(&mut self, (load, q): (f64, f64)) {
+        self.load = load;
+        self.q = q;
     }
 
     /// Current contact state.

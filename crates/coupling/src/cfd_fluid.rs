@@ -55,7 +55,7 @@ use flow::{Axis, FlowError, Solver};
 pub const SPEED_LIMIT: f64 = 100.0;
 
 /// Counters of the flow's work, for reports and estimates.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CfdStats {
     /// Flow steps taken.
     pub steps: usize,
@@ -104,6 +104,25 @@ pub fn film_drag(p: &TubeProblem, s: &CfdSettings) -> f64 {
     };
     let c = |h: f64| capsule::reduced_fluid::film_coefficient(&shape, p.lumen_radius, p.depth, h);
     p.liquid.mu * (c(s.film) - c(s.clearance)).max(0.0)
+}
+
+/// What a checkpoint of a [`CfdFluid`] holds: the flow's state, the coupling's memory
+/// and the pictures taken so far.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Saved {
+    flow: flow::ns::state::FlowState,
+    m_a: f64,
+    f0: f64,
+    last_pressure: f64,
+    last_viscous: f64,
+    fy: f64,
+    p_surface: SurfacePressure,
+    stats: CfdStats,
+    next_snapshot: usize,
+    u_ref: f64,
+    drag: f64,
+    drag_sums: (f64, f64),
+    collected: Option<crate::snapshots::Collected>,
 }
 
 fn flow_error(t: f64, e: FlowError) -> FluidError {
@@ -328,6 +347,53 @@ impl FluidModel for CfdFluid {
 
     fn coupling_interval(&self) -> Option<f64> {
         Some(self.settings.coupling_interval)
+    }
+
+    fn save_state(&self) -> Option<Vec<u8>> {
+        let saved = Saved {
+            flow: self.solver.state(),
+            m_a: self.m_a,
+            f0: self.f0,
+            last_pressure: self.last_pressure,
+            last_viscous: self.last_viscous,
+            fy: self.fy,
+            p_surface: self.p_surface,
+            stats: self.stats,
+            next_snapshot: self.next_snapshot,
+            u_ref: self.u_ref,
+            drag: self.drag,
+            drag_sums: self.drag_sums,
+            collected: self
+                .sink
+                .as_ref()
+                .map(|s| s.lock().unwrap_or_else(|e| e.into_inner()).clone()),
+        };
+        bincode::serialize(&saved).ok()
+    }
+
+    fn restore_state(&mut self, bytes: &[u8]) -> Result<(), FluidError> {
+        let t = self.solver.t;
+        let bad = |reason: String| FluidError { t, reason };
+        let saved: Saved = bincode::deserialize(bytes)
+            .map_err(|e| bad(format!("CFD checkpoint unreadable: {e}")))?;
+        self.solver
+            .restore(&saved.flow)
+            .map_err(|e| bad(format!("CFD checkpoint does not fit this case's grid: {e}")))?;
+        self.m_a = saved.m_a;
+        self.f0 = saved.f0;
+        self.last_pressure = saved.last_pressure;
+        self.last_viscous = saved.last_viscous;
+        self.fy = saved.fy;
+        self.p_surface = saved.p_surface;
+        self.stats = saved.stats;
+        self.next_snapshot = saved.next_snapshot;
+        self.u_ref = saved.u_ref;
+        self.drag = saved.drag;
+        self.drag_sums = saved.drag_sums;
+        if let (Some(sink), Some(c)) = (&self.sink, saved.collected) {
+            *sink.lock().unwrap_or_else(|e| e.into_inner()) = c;
+        }
+        Ok(())
     }
 
     fn advance(&mut self, motion: &ShellMotion) -> Result<(), FluidError> {

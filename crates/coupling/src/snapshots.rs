@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// The mid-plane of the flow at one instant (row-major, i fastest, nx x ny cells).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MidPlane {
     /// Time \[s\].
     pub t: f64,
@@ -48,7 +48,7 @@ pub struct SnapshotPlan {
 }
 
 /// What a run collected: the mid-planes and the field files written (time, file name).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Collected {
     /// The mid-planes, in time order.
     pub planes: Vec<MidPlane>,

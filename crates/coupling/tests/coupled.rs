@@ -172,3 +172,48 @@ fn the_impulse_and_energy_budgets_of_a_coupled_run_close() {
         .filter(|s| s.t > case.time.settle)
         .all(|s| s.p_surface_max.is_finite() && s.p_surface_mean.is_finite()));
 }
+
+#[test]
+fn a_stopped_coupled_run_resumes_to_the_same_bits() {
+    use capsule::simulation::{Checkpoint, RunControl};
+    let case = capsule::case::Case::default()
+        .with_values(&[
+            ("fluid.model".into(), toml::Value::String("cfd".into())),
+            ("fluid.cfd.cell".into(), toml::Value::Float(2e-3)),
+            ("fluid.cfd.clearance".into(), toml::Value::Float(2e-3)),
+            ("fluid.cfd.length".into(), toml::Value::Float(0.05)),
+            ("fluid.cfd.pictures".into(), toml::Value::Array(vec![])),
+            ("time.settle".into(), toml::Value::Float(0.005)),
+            ("time.actuation".into(), toml::Value::Float(0.02)),
+        ])
+        .unwrap();
+    let run = |every: Option<f64>, stop: Option<f64>, resume: Option<Checkpoint>| {
+        let mut saved: Vec<Vec<u8>> = Vec::new();
+        let mut keep = |c: &Checkpoint| {
+            saved.push(bincode::serialize(c).map_err(|e| e.to_string())?);
+            Ok(())
+        };
+        let mut ctl = RunControl {
+            checkpoint_every: every,
+            on_checkpoint: &mut keep,
+            resume,
+            stop_after: stop,
+        };
+        let r = case.simulate_controlled(&mut |_| {}, &coupling::external, &mut ctl);
+        (r, saved)
+    };
+    let (whole, _) = run(None, None, None);
+    let whole = whole.unwrap().0;
+    // stopped (as if killed) right after the checkpoint at 15 ms
+    let (stopped, saved) = run(Some(0.005), Some(0.015), None);
+    let e = stopped.err().unwrap().to_string();
+    assert!(e.contains("stopped after the checkpoint"), "{e}");
+    assert_eq!(saved.len(), 3, "checkpoints at 5, 10, 15 ms");
+    let last: Checkpoint = bincode::deserialize(saved.last().unwrap()).unwrap();
+    assert!((last.time() - 0.015).abs() < 1e-9, "{}", last.time());
+    let (resumed, _) = run(Some(0.005), None, Some(last));
+    let resumed = resumed.unwrap().0;
+    let bits = |o: &capsule::simulation::RunOutput| bincode::serialize(o).unwrap();
+    assert_eq!(whole.samples.len(), resumed.samples.len());
+    assert!(bits(&whole) == bits(&resumed), "the resumed run differs");
+}

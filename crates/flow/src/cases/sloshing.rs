@@ -219,8 +219,10 @@ fn acceleration(s: &SloshingSetup, t: f64) -> f64 {
     sign * s.amplitude * if edge { 0.5 } else { 1.0 }
 }
 
-/// Runs pulsed sloshing and the linear theory side by side.
-pub fn sloshing(setup: SloshingSetup) -> Result<Sloshing, FlowError> {
+/// The pulsed tank's solver at rest, its pulses set, and the fixed step that puts the
+/// pulse edges on step boundaries.
+pub fn solver_for(setup: &SloshingSetup) -> Result<(Solver, f64), FlowError> {
+    let setup = *setup;
     let (l, d, height) = TANK;
     let h = l / setup.cells as f64;
     let ny = (height / h).round() as usize;
@@ -275,6 +277,21 @@ pub fn sloshing(setup: SloshingSetup) -> Result<Sloshing, FlowError> {
     let base = setup.pulse / (setup.pulse * 15000.0).round().max(1.0);
     let dcap = s.stable_dt();
     let dt = base / (base / dcap).ceil().max(1.0);
+    Ok((s, dt))
+}
+
+/// Runs pulsed sloshing and the linear theory side by side.
+pub fn sloshing(setup: SloshingSetup) -> Result<Sloshing, FlowError> {
+    let (l, d, height) = TANK;
+    let h = l / setup.cells as f64;
+    let ny = (height / h).round() as usize;
+    let grid = Grid::new_2d(setup.cells, ny, h);
+    let water = Fluid {
+        rho: 1000.0,
+        mu: 1e-3,
+    };
+    let g = 9.81;
+    let (mut s, dt) = solver_for(&setup)?;
     let steps_total = (setup.t_end / dt).round() as usize;
     let mut modes = Modes::new(
         2 * setup.cells,

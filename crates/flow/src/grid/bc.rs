@@ -13,7 +13,7 @@ pub enum Side {
 }
 
 /// Condition on one side of the domain. Sides are ordered [x-, x+, y-, y+, z-, z+].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Bc {
     /// No-slip wall moving with the given velocity (its normal component is ignored:
     /// walls do not move through themselves).

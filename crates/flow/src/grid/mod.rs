@@ -115,7 +115,7 @@ impl Grid {
 }
 
 /// One value per face, for each axis (z empty in 2-D).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct FaceFields {
     /// x-faces.
     pub x: Vec<f64>,

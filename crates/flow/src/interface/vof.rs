@@ -34,7 +34,7 @@ pub struct Vof {
     /// solid part (a ghost that sets the contact angle, [`crate::interface::wetting`]), as a
     /// fraction of the whole cell; left out of [`Vof::volume`]. Empty without bodies.
     pub solid_part: Vec<f64>,
-    steps: usize,
+    pub(crate) steps: usize,
 }
 
 impl Vof {

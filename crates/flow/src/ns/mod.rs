@@ -20,6 +20,7 @@ pub mod coupling;
 pub mod loads;
 mod setup;
 mod single_phase;
+pub mod state;
 pub mod two_phase;
 mod viscous;
 
