@@ -2,7 +2,6 @@
 //! against the added-mass reaction: `cargo run --release -p coupling --example accel [DEPTH] [A]`.
 use capsule::fluid::{FluidModel, ShellMotion};
 use coupling::{CfdFluid, CfdSettings, TubeProblem};
-use flow::Fluid;
 
 fn main() {
     let arg = |i: usize, d: f64| {
@@ -12,23 +11,7 @@ fn main() {
             .unwrap_or(d)
     };
     let (depth, acc) = (arg(1, 0.03), arg(2, 1.0));
-    let p = TubeProblem {
-        capsule_radius: 5.5e-3,
-        cylinder_length: 15e-3,
-        end_semi_axis: 5.5e-3,
-        lumen_radius: 12e-3,
-        depth,
-        liquid: Fluid {
-            rho: 1060.0,
-            mu: 0.5,
-        },
-        gas: Fluid {
-            rho: 1.25,
-            mu: 1.8e-5,
-        },
-        sigma: 0.07275,
-        gravity: 9.81,
-    };
+    let p = TubeProblem::baseline(depth, 0.5);
     let s = CfdSettings {
         cell: 2e-3,
         length: 0.05,

@@ -4,7 +4,6 @@
 //! volume drift.
 use capsule::fluid::{FluidModel, ShellMotion};
 use coupling::{CfdFluid, CfdSettings, TubeProblem};
-use flow::Fluid;
 
 fn main() {
     let arg = |i: usize, d: f64| {
@@ -14,23 +13,7 @@ fn main() {
             .unwrap_or(d)
     };
     let (cell, t_end, depth, u) = (arg(1, 2e-3), arg(2, 0.02), arg(3, 5.5e-3), arg(4, 3.5e-3));
-    let p = TubeProblem {
-        capsule_radius: 5.5e-3,
-        cylinder_length: 15e-3,
-        end_semi_axis: 5.5e-3,
-        lumen_radius: 12e-3,
-        depth,
-        liquid: Fluid {
-            rho: 1060.0,
-            mu: 0.3,
-        },
-        gas: Fluid {
-            rho: 1.25,
-            mu: 1.8e-5,
-        },
-        sigma: 0.07275,
-        gravity: 9.81,
-    };
+    let p = TubeProblem::baseline(depth, 0.3);
     let s = CfdSettings {
         cell,
         length: arg(5, 0.08),

@@ -44,6 +44,28 @@ pub struct TubeProblem {
     pub gravity: f64,
 }
 
+impl TubeProblem {
+    /// The paper's capsule (26 x 11 mm, L_a = 5.5 mm) in its tube (26 mm, 1 mm wall
+    /// layer), a liquid of density 1060 kg/m^3 and viscosity `mu` \[Pa s\] `depth` \[m\]
+    /// deep under air, water's surface tension, g = 9.81 m/s^2 (tests and examples).
+    pub fn baseline(depth: f64, mu: f64) -> Self {
+        Self {
+            capsule_radius: 5.5e-3,
+            cylinder_length: 15e-3,
+            end_semi_axis: 5.5e-3,
+            lumen_radius: 12e-3,
+            depth,
+            liquid: Fluid { rho: 1060.0, mu },
+            gas: Fluid {
+                rho: 1.25,
+                mu: 1.8e-5,
+            },
+            sigma: 0.07275,
+            gravity: 9.81,
+        }
+    }
+}
+
 /// Grid and coupling settings, SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CfdSettings {
@@ -197,24 +219,8 @@ impl Layout {
 mod tests {
     use super::*;
 
-    pub(crate) fn problem(depth: f64) -> TubeProblem {
-        TubeProblem {
-            capsule_radius: 5.5e-3,
-            cylinder_length: 15e-3,
-            end_semi_axis: 5.5e-3,
-            lumen_radius: 12e-3,
-            depth,
-            liquid: Fluid {
-                rho: 1060.0,
-                mu: 0.3,
-            },
-            gas: Fluid {
-                rho: 1.25,
-                mu: 1.8e-5,
-            },
-            sigma: 0.07275,
-            gravity: 9.81,
-        }
+    fn problem(depth: f64) -> TubeProblem {
+        TubeProblem::baseline(depth, 0.3)
     }
 
     #[test]

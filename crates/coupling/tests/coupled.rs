@@ -4,23 +4,9 @@
 
 use capsule::fluid::{FluidModel, ShellMotion};
 use coupling::{CfdFluid, CfdSettings, TubeProblem};
-use flow::Fluid;
 
 fn problem(depth: f64, mu: f64) -> TubeProblem {
-    TubeProblem {
-        capsule_radius: 5.5e-3,
-        cylinder_length: 15e-3,
-        end_semi_axis: 5.5e-3,
-        lumen_radius: 12e-3,
-        depth,
-        liquid: Fluid { rho: 1060.0, mu },
-        gas: Fluid {
-            rho: 1.25,
-            mu: 1.8e-5,
-        },
-        sigma: 0.07275,
-        gravity: 9.81,
-    }
+    TubeProblem::baseline(depth, mu)
 }
 
 fn settings(cell: f64, clearance: f64, length: f64) -> CfdSettings {
@@ -129,22 +115,35 @@ fn a_shell_lighter_than_its_added_mass_is_stable_only_with_the_added_mass_implic
     assert!(grew, "the explicit coupling did not blow up: {trap:?}");
 }
 
+/// The baseline on the CFD, coarse (2 mm cells, 2 mm clearance, 50 mm of tube), no
+/// pictures, with `settle` and `actuation` [s] and `extra` keys.
+fn coarse_cfd_case(
+    settle: f64,
+    actuation: f64,
+    extra: &[(&str, toml::Value)],
+) -> capsule::case::Case {
+    let mut v: Vec<(String, toml::Value)> = vec![
+        ("fluid.model".into(), toml::Value::String("cfd".into())),
+        ("fluid.cfd.cell".into(), toml::Value::Float(2e-3)),
+        ("fluid.cfd.clearance".into(), toml::Value::Float(2e-3)),
+        ("fluid.cfd.length".into(), toml::Value::Float(0.05)),
+        ("fluid.cfd.pictures".into(), toml::Value::Array(vec![])),
+        ("time.settle".into(), toml::Value::Float(settle)),
+        ("time.actuation".into(), toml::Value::Float(actuation)),
+    ];
+    v.extend(extra.iter().map(|(k, x)| (k.to_string(), x.clone())));
+    capsule::case::Case::default().with_values(&v).unwrap()
+}
+
 #[test]
 fn the_impulse_and_energy_budgets_of_a_coupled_run_close() {
     // the baseline on a coarse grid for 10 ms of settling and 20 ms of actuation: the
     // added mass is refreshed every coupling, which the budgets must book
-    let case = capsule::case::Case::default()
-        .with_values(&[
-            ("fluid.model".into(), toml::Value::String("cfd".into())),
-            ("fluid.cfd.cell".into(), toml::Value::Float(2e-3)),
-            ("fluid.cfd.clearance".into(), toml::Value::Float(2e-3)),
-            ("fluid.cfd.length".into(), toml::Value::Float(0.05)),
-            ("fluid.cfd.added_mass_every".into(), toml::Value::Integer(1)),
-            ("fluid.cfd.pictures".into(), toml::Value::Array(vec![])),
-            ("time.settle".into(), toml::Value::Float(0.01)),
-            ("time.actuation".into(), toml::Value::Float(0.02)),
-        ])
-        .unwrap();
+    let case = coarse_cfd_case(
+        0.01,
+        0.02,
+        &[("fluid.cfd.added_mass_every", toml::Value::Integer(1))],
+    );
     let (out, _, name) = case
         .simulate_with(&mut |_| {}, &coupling::external)
         .unwrap();
@@ -176,17 +175,7 @@ fn the_impulse_and_energy_budgets_of_a_coupled_run_close() {
 #[test]
 fn a_stopped_coupled_run_resumes_to_the_same_bits() {
     use capsule::simulation::{Checkpoint, RunControl};
-    let case = capsule::case::Case::default()
-        .with_values(&[
-            ("fluid.model".into(), toml::Value::String("cfd".into())),
-            ("fluid.cfd.cell".into(), toml::Value::Float(2e-3)),
-            ("fluid.cfd.clearance".into(), toml::Value::Float(2e-3)),
-            ("fluid.cfd.length".into(), toml::Value::Float(0.05)),
-            ("fluid.cfd.pictures".into(), toml::Value::Array(vec![])),
-            ("time.settle".into(), toml::Value::Float(0.005)),
-            ("time.actuation".into(), toml::Value::Float(0.02)),
-        ])
-        .unwrap();
+    let case = coarse_cfd_case(0.005, 0.02, &[]);
     let run = |every: Option<f64>, stop: Option<f64>, resume: Option<Checkpoint>| {
         let mut saved: Vec<Vec<u8>> = Vec::new();
         let mut keep = |c: &Checkpoint| {

@@ -64,23 +64,7 @@ pub(super) fn settling_section(s: &mut Report, quick: bool) -> Result<()> {
 }
 
 fn full_tube(cell: f64) -> (TubeProblem, CfdSettings) {
-    let p = TubeProblem {
-        capsule_radius: 5.5e-3,
-        cylinder_length: 15e-3,
-        end_semi_axis: 5.5e-3,
-        lumen_radius: 12e-3,
-        depth: 0.03,
-        liquid: flow::Fluid {
-            rho: 1060.0,
-            mu: 0.3,
-        },
-        gas: flow::Fluid {
-            rho: 1.25,
-            mu: 1.8e-5,
-        },
-        sigma: 0.07275,
-        gravity: 9.81,
-    };
+    let p = TubeProblem::baseline(0.03, 0.3);
     let st = CfdSettings {
         cell,
         length: 0.06,
