@@ -146,7 +146,11 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
                 .map_err(|e| anyhow!("plot: {e}"))?;
             for (i, s) in panel.series.iter().enumerate() {
                 let c = colors[i % colors.len()];
-                let style = ShapeStyle::from(&c).stroke_width(2);
+                // plotters joins wide polylines with mitres: on a dense, spiky series
+                // (surface pressure at impacts) a sharp reversal's mitre shoots far past
+                // the data, through the axis; one-pixel lines have no joins
+                let width = if s.points.len() > 300 { 1 } else { 2 };
+                let style = ShapeStyle::from(&c).stroke_width(width);
                 // a one-point series (a reference value) is always a marker
                 let anno = if panel.markers || s.points.len() == 1 {
                     chart

@@ -43,6 +43,12 @@
 //! capsule model's Coulomb friction, not counted here. The film thickness is not known
 //! from the paper: it is the model's parameter (`fluid.cfd.film`).
 //!
+//! **Surface pressure.** The flow's pressure on the capsule at the last coupling, plus
+//! the inviscid response to the acceleration's change since, (a - a_flow) p_1, with p_1
+//! the surface pressure of the unit-acceleration solve: an impact lasts ~0.3 ms, less
+//! than a coupling interval, and its pressure peak is this response (the pressure is
+//! gauge to the gas at the domain's end).
+//!
 //! Forces, volumes and masses on the half domain are doubled (mid-plane symmetry).
 
 use crate::domain::{CfdSettings, Layout, TubeProblem, CAPSULE, TUBE};
@@ -89,6 +95,13 @@ pub struct CfdFluid {
     fy: f64,
     /// Surface pressure, gauge to the gas (or to the tube's top when full) \[Pa\].
     p_surface: SurfacePressure,
+    /// Per capsule surface piece: the flow's gauge pressure at the last coupling and
+    /// the area \[Pa, m^2\].
+    flow_pressure: Vec<(f64, f64)>,
+    /// Per capsule surface piece: the pressure of a unit acceleration \[Pa per m/s^2\].
+    unit_pressure: Vec<(f64, f64)>,
+    /// The acceleration the flow felt over the last interval \[m/s^2\].
+    a_flow: f64,
     stats: CfdStats,
     plan: SnapshotPlan,
     sink: Option<Sink>,
@@ -117,6 +130,9 @@ struct Saved {
     last_viscous: f64,
     fy: f64,
     p_surface: SurfacePressure,
+    flow_pressure: Vec<(f64, f64)>,
+    unit_pressure: Vec<(f64, f64)>,
+    a_flow: f64,
     stats: CfdStats,
     next_snapshot: usize,
     u_ref: f64,
@@ -158,6 +174,9 @@ impl CfdFluid {
             last_viscous: 0.0,
             fy: 0.0,
             p_surface: SurfacePressure::default(),
+            flow_pressure: Vec::new(),
+            unit_pressure: Vec::new(),
+            a_flow: 0.0,
             stats: CfdStats::default(),
             plan: SnapshotPlan::default(),
             sink: None,
@@ -241,7 +260,22 @@ impl CfdFluid {
     }
 
     fn solve_added_mass(&mut self) -> Result<f64, FlowError> {
-        Ok(2.0 * self.solver.added_mass(CAPSULE, Axis::X)?[0])
+        let (m, p) = self.solver.added_mass_pressures(CAPSULE, Axis::X)?;
+        self.unit_pressure = self.capsule_pieces(&p);
+        Ok(2.0 * m[0])
+    }
+
+    /// The capsule's entries of a per-piece surface field, with their areas.
+    fn capsule_pieces(&self, p: &[f64]) -> Vec<(f64, f64)> {
+        let Some(e) = &self.solver.embedded else {
+            return Vec::new();
+        };
+        e.pieces
+            .iter()
+            .zip(p)
+            .filter(|(q, _)| q.body == CAPSULE.0)
+            .map(|(q, &v)| (v, q.area.iter().map(|a| a * a).sum::<f64>().sqrt()))
+            .collect()
     }
 
     /// Pressure of the gas (or of the tube's top when full) at the domain's end,
@@ -266,6 +300,14 @@ impl CfdFluid {
             max: b.p_max - p_ref,
             mean: b.p_mean - p_ref,
         };
+        let p: Vec<f64> = self
+            .solver
+            .surface_pressures()
+            .iter()
+            .map(|x| x - p_ref)
+            .collect();
+        self.flow_pressure = self.capsule_pieces(&p);
+        self.a_flow = a;
     }
 
     /// The largest stable flow step now \[s\].
@@ -341,8 +383,28 @@ impl FluidModel for CfdFluid {
         self.fy
     }
 
-    fn surface_pressure(&self, _u: f64, _a: f64) -> Option<SurfacePressure> {
-        Some(self.p_surface)
+    fn surface_pressure(&self, _u: f64, a: f64) -> Option<SurfacePressure> {
+        // the flow's pressure plus the inviscid response to the acceleration's change
+        // since (impacts are shorter than a coupling interval)
+        let da = a - self.a_flow;
+        if self.flow_pressure.len() != self.unit_pressure.len() || self.flow_pressure.is_empty() {
+            return Some(self.p_surface);
+        }
+        let (mut max, mut sum, mut area) = (f64::NEG_INFINITY, 0.0, 0.0);
+        for ((p, s), (q, _)) in self.flow_pressure.iter().zip(&self.unit_pressure) {
+            let v = p + da * q;
+            max = max.max(v);
+            sum += v * s;
+            area += s;
+        }
+        Some(SurfacePressure {
+            max,
+            mean: if area > 0.0 {
+                sum / area
+            } else {
+                self.p_surface.mean
+            },
+        })
     }
 
     fn coupling_interval(&self) -> Option<f64> {
@@ -358,6 +420,9 @@ impl FluidModel for CfdFluid {
             last_viscous: self.last_viscous,
             fy: self.fy,
             p_surface: self.p_surface,
+            flow_pressure: self.flow_pressure.clone(),
+            unit_pressure: self.unit_pressure.clone(),
+            a_flow: self.a_flow,
             stats: self.stats,
             next_snapshot: self.next_snapshot,
             u_ref: self.u_ref,
@@ -385,6 +450,9 @@ impl FluidModel for CfdFluid {
         self.last_viscous = saved.last_viscous;
         self.fy = saved.fy;
         self.p_surface = saved.p_surface;
+        self.flow_pressure = saved.flow_pressure;
+        self.unit_pressure = saved.unit_pressure;
+        self.a_flow = saved.a_flow;
         self.stats = saved.stats;
         self.next_snapshot = saved.next_snapshot;
         self.u_ref = saved.u_ref;

@@ -116,6 +116,19 @@ impl Solver {
     /// and every domain wall at rest. The solver's state (velocity, pressure, body
     /// velocities, solve statistics) is restored.
     pub fn added_mass(&mut self, id: BodyId, axis: Axis) -> Result<[f64; 3], FlowError> {
+        self.added_mass_pressures(id, axis).map(|(m, _)| m)
+    }
+
+    /// [`Solver::added_mass`] and the surface pressure of the unit acceleration at each
+    /// piece of the bodies' surface (the order of [`crate::bodies::cut_cells::Embedded::pieces`])
+    /// [Pa per m/s^2]: an acceleration change da adds da times it to the surface
+    /// pressure at once (the inviscid short-time response), which a coupling uses for
+    /// the pressure peaks of impacts shorter than its interval.
+    pub fn added_mass_pressures(
+        &mut self,
+        id: BodyId,
+        axis: Axis,
+    ) -> Result<([f64; 3], Vec<f64>), FlowError> {
         let b = self.body_index(id)?;
         let Some(e) = &self.embedded else {
             unreachable!("body_index checked the bodies")
@@ -142,7 +155,7 @@ impl Solver {
         let result = self.project(&mut v, 1.0).map(|()| {
             self.vel = v;
             let f = self.body_forces([0.0; 3])[b].pressure;
-            [-f[0], -f[1], -f[2]]
+            ([-f[0], -f[1], -f[2]], self.surface_pressures())
         });
         if let Some(e) = &mut self.embedded {
             for (body, v) in e.bodies.iter_mut().zip(&saved_bodies) {
