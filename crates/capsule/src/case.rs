@@ -54,6 +54,82 @@ pub fn merge(base: &mut toml::Table, over: toml::Table) {
     }
 }
 
+/// What a TOML value is, in words for error messages.
+fn kind(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "an integer",
+        toml::Value::Float(_) => "a number",
+        toml::Value::Boolean(_) => "true or false",
+        toml::Value::Datetime(_) => "a date",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a table",
+    }
+}
+
+/// Checks every key of `user` against the default case: known (naming its section when
+/// not), and of the default's type (a number where the default is one; an integer is a
+/// number), so that an error names the key and what it should be instead of a
+/// deserialiser's type name. Optional keys absent from the default pass through (serde
+/// checks them).
+fn check_keys(user: &toml::Table, default: &toml::Table, path: &str) -> Result<(), CaseError> {
+    for (k, v) in user {
+        let key = if path.is_empty() {
+            k.clone()
+        } else {
+            format!("{path}.{k}")
+        };
+        let Some(d) = default.get(k) else {
+            let known: Vec<&str> = default.keys().map(String::as_str).collect();
+            let section = if path.is_empty() {
+                "at the top level".to_string()
+            } else {
+                format!("in [{path}]")
+            };
+            // optional keys of known sections are not in the default file
+            if path.is_empty() || !OPTIONAL_KEYS.contains(&key.as_str()) {
+                return Err(CaseError::Parse(format!(
+                    "unknown key `{k}` {section}; known: {}",
+                    known.join(", ")
+                )));
+            }
+            continue;
+        };
+        let fits = match (d, v) {
+            (toml::Value::Table(dt), toml::Value::Table(ut)) => {
+                check_keys(ut, dt, &key)?;
+                true
+            }
+            (toml::Value::Float(_), toml::Value::Float(_) | toml::Value::Integer(_)) => true,
+            (toml::Value::Integer(_), toml::Value::Integer(_)) => true,
+            (toml::Value::String(_), toml::Value::String(_)) => true,
+            (toml::Value::Boolean(_), toml::Value::Boolean(_)) => true,
+            (toml::Value::Array(_), toml::Value::Array(_)) => true,
+            _ => false,
+        };
+        if !fits {
+            let example = match d {
+                toml::Value::Table(_) => format!("a section [{key}]"),
+                other => format!("{key} = {other}"),
+            };
+            return Err(CaseError::Parse(format!(
+                "{key} = {v}: must be {} (as in the default case: {example})",
+                kind(d)
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Keys a case may give that the default file leaves out (they are optional).
+const OPTIONAL_KEYS: [&str; 5] = [
+    "capsule.magnet_mass",
+    "drive.calibrate_to",
+    "fluid.reduced.added_mass_coefficient",
+    "fluid.reduced.shear_coefficient",
+    "fluid.reduced.blockage_coefficient",
+];
+
 /// A whole case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -461,6 +537,7 @@ impl Case {
 
     /// Builds and validates a case from a parsed TOML table (keys over the default).
     pub fn from_table(user: toml::Table) -> Result<Self, CaseError> {
+        check_keys(&user, default_value(), "")?;
         let mut full = default_value().clone();
         merge(&mut full, user);
         let c: Case = toml::Value::Table(full)
@@ -503,6 +580,9 @@ impl Case {
             }
         }
         let keys: Vec<&str> = values.iter().map(|(k, _)| k.as_str()).collect();
+        if let toml::Value::Table(t) = &root {
+            check_keys(t, default_value(), "")?;
+        }
         let c: Case = root.try_into().map_err(|e: toml::de::Error| {
             CaseError::Parse(format!("setting `{}`: {}", keys.join("`, `"), e.message()))
         })?;
@@ -1212,6 +1292,38 @@ mod tests {
         assert!(Case::default()
             .with_value("drive.duty", toml::Value::Float(2.0))
             .is_err());
+    }
+
+    #[test]
+    fn type_errors_name_the_key_and_unknown_keys_their_section() {
+        let e = Case::from_toml("[drive]\nfrequency = \"30\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("drive.frequency") && e.contains("must be a number"),
+            "{e}"
+        );
+        assert!(!e.contains("f64"), "{e}");
+        let e = Case::from_toml("drive = 3\n").unwrap_err().to_string();
+        assert!(
+            e.contains("section [drive]") && !e.contains("DriveSpec"),
+            "{e}"
+        );
+        let e = Case::from_toml("[fluid.cfd]\ncel = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`cel`") && e.contains("[fluid.cfd]"), "{e}");
+        let e = Case::default()
+            .with_value("drive.frequency", toml::Value::String("30".into()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("drive.frequency") && e.contains("must be a number"),
+            "{e}"
+        );
+        // an integer is a number; optional keys pass
+        Case::from_toml("[drive]\nfrequency = 30\n").unwrap();
+        Case::from_toml("[capsule]\nmagnet_mass = 0.001\n").unwrap();
     }
 
     #[test]
