@@ -63,7 +63,22 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 /// CSV header of the time series (units in brackets).
 pub const CSV_HEADER: &str = "t[s],x_shell[m],v_shell[m/s],x_magnet[m],v_magnet[m/s],f_magnetic[N],f_impact[N],f_spring[N],f_friction[N],f_fluid[N],stuck,p_surface_max[Pa],p_contact[Pa],p_surface_mean[Pa]";
 
-/// The time series as CSV text.
+/// A surface-pressure cell: empty where the fluid model defines none (no fluid, no
+/// wetted surface), never `NaN`.
+struct Defined(f64);
+
+impl std::fmt::Display for Defined {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.is_finite() {
+            write!(f, "{:.6e}", self.0)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// The time series as CSV text. The surface-pressure columns are empty where the fluid
+/// model defines no surface pressure.
 pub fn samples_csv(samples: &[Sample]) -> String {
     let mut s = String::with_capacity(samples.len() * 160 + 200);
     s.push_str(CSV_HEADER);
@@ -72,7 +87,7 @@ pub fn samples_csv(samples: &[Sample]) -> String {
         use std::fmt::Write as _;
         let _ = writeln!(
             s,
-            "{:.7},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{:.6e},{:.6e},{:.6e}",
+            "{:.7},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{:.6e},{}",
             r.t,
             r.x_shell,
             r.v_shell,
@@ -84,9 +99,9 @@ pub fn samples_csv(samples: &[Sample]) -> String {
             r.f_friction,
             r.f_fluid,
             u8::from(r.stuck),
-            r.p_surface_max,
+            Defined(r.p_surface_max),
             r.p_contact,
-            r.p_surface_mean
+            Defined(r.p_surface_mean)
         );
     }
     s
@@ -138,5 +153,23 @@ mod tests {
             .collect();
         assert_eq!(left, vec!["occupied".to_string()], "{left:?}");
         fs::remove_dir_all(dir).ok();
+    }
+
+    #[test]
+    fn an_undefined_surface_pressure_is_an_empty_cell() {
+        let c = capsule::case::Case::default()
+            .with_values(&[
+                ("fluid.model".into(), toml::Value::String("none".into())),
+                ("time.actuation".into(), toml::Value::Float(0.01)),
+            ])
+            .unwrap();
+        let (out, _, _) = c.simulate(&mut |_| {}).unwrap();
+        let text = samples_csv(&out.samples);
+        assert!(!text.to_lowercase().contains("nan"));
+        let row = text.lines().nth(1).unwrap();
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), CSV_HEADER.split(',').count());
+        assert_eq!(cells[11], "");
+        assert_eq!(cells[13], "");
     }
 }
