@@ -130,6 +130,10 @@ const OPTIONAL_KEYS: [&str; 5] = [
     "fluid.reduced.blockage_coefficient",
 ];
 
+/// Most samples a run may record: ~120 bytes each in memory and ~160 in the CSV, so
+/// 2e6 is ~240 MB and ~320 MB (the baseline records 11 000).
+pub const MAX_SAMPLES: f64 = 2e6;
+
 /// A whole case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -966,10 +970,13 @@ impl Case {
             "s",
         )?;
         let samples = (tm.settle + tm.actuation) / self.output.interval;
-        if samples > 5e7 {
+        if samples > MAX_SAMPLES {
             return Err(CaseError::Inconsistent(format!(
-                "output.interval = {} gives {samples:.2e} samples; at most 5e7",
-                self.output.interval
+                "output.interval = {} over time.settle + time.actuation = {} s gives {samples:.2e} samples (~{:.0} MB of memory, ~{:.0} MB of CSV); at most {MAX_SAMPLES:.0e}: raise output.interval",
+                self.output.interval,
+                tm.settle + tm.actuation,
+                samples * 120.0 / 1e6,
+                samples * 160.0 / 1e6
             )));
         }
         // The capsule must sink.
@@ -1324,6 +1331,19 @@ mod tests {
         // an integer is a number; optional keys pass
         Case::from_toml("[drive]\nfrequency = 30\n").unwrap();
         Case::from_toml("[capsule]\nmagnet_mass = 0.001\n").unwrap();
+    }
+
+    #[test]
+    fn runs_too_large_to_hold_are_refused_before_they_start() {
+        let e = Case::from_toml("[time]\nactuation = 1000.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("output.interval") && e.contains("MB"), "{e}");
+        let e = Case::from_toml("[output]\ninterval = 1e-7\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("raise output.interval"), "{e}");
+        Case::from_toml("[time]\nactuation = 100.0\n[output]\ninterval = 1e-3\n").unwrap();
     }
 
     #[test]

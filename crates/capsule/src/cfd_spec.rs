@@ -9,6 +9,10 @@ use serde::{Deserialize, Serialize};
 /// puts 4e6 cells at ~12 GB.
 pub const MAX_CELLS: f64 = 4e6;
 
+/// Most work a CFD case may ask for, cells x steps: at the ~4e4 cell-steps/s measured
+/// on a 2-core laptop, 1e10 is about three days.
+pub const MAX_CELL_STEPS: f64 = 1e10;
+
 /// `[fluid.cfd]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -110,6 +114,14 @@ impl CfdSpec {
             )?;
         }
         let n = self.cells(case);
+        let steps = (case.time.settle + case.time.actuation) / self.coupling_interval;
+        if n * steps > MAX_CELL_STEPS {
+            return Err(CaseError::Inconsistent(format!(
+                "fluid.cfd: {n:.3e} cells x at least {steps:.3e} steps (time.settle + time.actuation over fluid.cfd.coupling_interval) = {:.2e} cell-steps, about {:.0} h here; at most {MAX_CELL_STEPS:.0e} (coarser cells, a shorter run or a longer coupling interval)",
+                n * steps,
+                n * steps / 4e4 / 3600.0
+            )));
+        }
         if n > MAX_CELLS {
             return Err(CaseError::Inconsistent(format!(
                 "fluid.cfd.cell = {} with fluid.cfd.length = {} gives {n:.3e} cells; at most {MAX_CELLS:.0e} (about 3 KB each)",
@@ -148,7 +160,20 @@ mod tests {
         let e = cfd("cell = 0.0002\nlength = 0.3\nclearance = 0.001")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("cells; at most"), "{e}");
+        assert!(
+            e.contains("cells; at most") || e.contains("cell-steps"),
+            "{e}"
+        );
+        let e = cfd("")
+            .unwrap()
+            .with_values(&[
+                ("time.actuation".into(), toml::Value::Float(100.0)),
+                ("output.interval".into(), toml::Value::Float(1e-3)),
+                ("fluid.cfd.cell".into(), toml::Value::Float(1e-3)),
+            ])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("cell-steps"), "{e}");
         assert!(cfd("celll = 1").is_err());
     }
 
