@@ -209,6 +209,7 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
 }
 
 fn main() {
+    output::remove_on_interrupt();
     let cli = Cli::parse();
     if let Err(e) = real_main(cli) {
         eprintln!("error: {e:#}");

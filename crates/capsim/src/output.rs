@@ -8,29 +8,83 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` atomically.
+/// Temporary files being written now: removed if the write fails (the guard's drop)
+/// or the user interrupts the program ([`remove_on_interrupt`]).
+static IN_FLIGHT: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// A temporary sibling of a result file, registered while it exists: dropped without
+/// [`TempFile::commit`], it removes itself.
+pub struct TempFile {
+    path: PathBuf,
+}
+
+impl TempFile {
+    /// The temporary for `target` (`.NAME.tmpPID`, or `.NAME.tmpPID.png` with `png`, as
+    /// plotters picks its encoder from the extension).
+    pub fn new(target: &Path, png: bool) -> Self {
+        let mut path = tmp_path(target);
+        if png {
+            path = path.with_file_name(format!(
+                "{}.png",
+                path.file_name().unwrap_or_default().to_string_lossy()
+            ));
+        }
+        IN_FLIGHT
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(path.clone());
+        Self { path }
+    }
+
+    /// Where to write.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Renames the finished temporary onto `target`.
+    pub fn commit(self, target: &Path) -> Result<()> {
+        fs::rename(&self.path, target)
+            .with_context(|| format!("renaming {} to {}", self.path.display(), target.display()))
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        // after a commit the file is gone and this does nothing
+        fs::remove_file(&self.path).ok();
+        IN_FLIGHT
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .retain(|p| p != &self.path);
+    }
+}
+
+/// On Ctrl-C (SIGINT): removes the temporaries being written, then exits with 130.
+pub fn remove_on_interrupt() {
+    let _ = ctrlc::set_handler(|| {
+        for p in IN_FLIGHT.lock().unwrap_or_else(|e| e.into_inner()).iter() {
+            fs::remove_file(p).ok();
+        }
+        eprintln!("interrupted");
+        std::process::exit(130);
+    });
+}
+
+/// Writes `bytes` to `path` atomically; a failed write leaves nothing behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     fs::create_dir_all(dir).with_context(|| format!("creating directory {}", dir.display()))?;
-    let tmp = tmp_path(path);
-    let result = (|| -> Result<()> {
-        let mut f =
-            fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all().ok();
-        drop(f);
-        fs::rename(&tmp, path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-    })();
-    if result.is_err() {
-        // a failed write leaves nothing behind
-        fs::remove_file(&tmp).ok();
-    }
-    result
+    let tmp = TempFile::new(path, false);
+    let mut f = fs::File::create(tmp.path())
+        .with_context(|| format!("creating {}", tmp.path().display()))?;
+    f.write_all(bytes)
+        .with_context(|| format!("writing {}", tmp.path().display()))?;
+    f.sync_all().ok();
+    drop(f);
+    tmp.commit(path)
 }
 
 /// Checks that `name` (a run's or a sweep's) names a file inside the output folder:

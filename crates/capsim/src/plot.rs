@@ -108,14 +108,9 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
     let cols = n.min(3);
     let rows = n.div_ceil(cols);
     let (w, h) = (560 * cols as u32, 420 * rows as u32);
-    let tmp = crate::output::tmp_path(path);
-    // plotters picks the encoder from the extension: keep ".png" last.
-    let tmp = tmp.with_file_name(format!(
-        "{}.png",
-        tmp.file_name().unwrap().to_string_lossy()
-    ));
+    let tmp = crate::output::TempFile::new(path, true);
     {
-        let root = BitMapBackend::new(&tmp, (w, h)).into_drawing_area();
+        let root = BitMapBackend::new(tmp.path(), (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
         let areas = root.split_evenly((rows, cols));
         let colors = [
@@ -186,6 +181,6 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
         }
         root.present().map_err(|e| anyhow!("plot: {e}"))?;
     }
-    std::fs::rename(&tmp, path)?;
+    tmp.commit(path)?;
     Ok(())
 }

@@ -256,14 +256,10 @@ fn range(v: &[f64], fluid: &[f64]) -> (f64, f64) {
 /// Draws the three panels of one instant into a PNG; `title` heads the picture.
 pub fn draw_mid_plane(path: &Path, p: &MidPlane, title: &str) -> Result<()> {
     crate::plot::register_font();
-    let tmp = crate::output::tmp_path(path);
-    let tmp = tmp.with_file_name(format!(
-        "{}.png",
-        tmp.file_name().unwrap().to_string_lossy()
-    ));
+    let tmp = crate::output::TempFile::new(path, true);
     let e = |e: &dyn std::fmt::Display| anyhow!("plot: {e}");
     {
-        let root = BitMapBackend::new(&tmp, (1300, 1230)).into_drawing_area();
+        let root = BitMapBackend::new(tmp.path(), (1300, 1230)).into_drawing_area();
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let (head, body) = root.split_vertically(40);
         head.draw(&Text::new(
@@ -314,7 +310,7 @@ pub fn draw_mid_plane(path: &Path, p: &MidPlane, title: &str) -> Result<()> {
         )?;
         root.present().map_err(|x| e(&x))?;
     }
-    std::fs::rename(&tmp, path)?;
+    tmp.commit(path)?;
     Ok(())
 }
 

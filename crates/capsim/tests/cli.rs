@@ -265,3 +265,37 @@ fn a_killed_cfd_run_resumes_to_the_same_bits() {
         .unwrap();
     assert!(!o.status.success());
 }
+
+#[test]
+fn an_interrupted_sweep_leaves_no_temporary_files() {
+    let dir = tmpdir("sigint");
+    let mut child = capsim()
+        .args(["sweep", "scenario2", "--out"])
+        .arg(&dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let _ = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let status = child.wait().unwrap();
+    if status.success() {
+        // finished before the signal on a fast machine: nothing to check
+        return;
+    }
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    fn walk(d: &std::path::Path, out: &mut Vec<String>) {
+        for e in std::fs::read_dir(d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else {
+                out.push(p.file_name().unwrap().to_string_lossy().into_owned());
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&dir, &mut files);
+    assert!(!files.iter().any(|f| f.contains(".tmp")), "{files:?}");
+}
