@@ -20,15 +20,22 @@ pub(super) fn settling_section(s: &mut Report, quick: bool) -> Result<()> {
          (`coupling::settling`). The terminal velocity is read at the end (t = 0.4, ~10 viscous times of the \
          gap). Target: within 2 % of Haberman & Sayre at 4.3 cells per radius; on the quick grid (2.2 cells \
          per radius, where the steady drag itself is 6 % low) the coupled run must settle at the velocity of \
-         that grid's steady drag (`sphere-in-tube`) to 0.5 %.\n\n\
+         that grid's steady drag (`sphere-in-tube`) to 0.5 % (the steady column is computed on the quick \
+         grid only).\n\n\
          | cells per radius | U_end | Haberman & Sayre | error | steady drag's U on this grid | coupled / steady - 1 | m_a / rho V | change over the last tenth | time |\n|---|---|---|---|---|---|---|---|---|"
     );
     let n = if quick { 8 } else { 16 };
     let t = std::time::Instant::now();
     let r = coupling::settling::settling_sphere(0.3, n, 0.4, 0.004)?;
     let el = t.elapsed().as_secs_f64();
-    let steady = flow::cases::bodies::sphere_in_tube(0.3, n)?;
-    let u_steady = steady.k_exact / steady.k;
+    // the grid's own steady drag (the `sphere-in-tube` case) on the quick grid only: at
+    // 4.3 cells per radius that case runs in the embedded-bodies section already
+    let u_steady = if quick {
+        let steady = flow::cases::bodies::sphere_in_tube(0.3, n)?;
+        steady.k_exact / steady.k
+    } else {
+        f64::NAN
+    };
     let _ = writeln!(
         s,
         "| {:.1} | {:.4} | 1 | {:+.2} % | {:.4} | {:+.2e} | {:.3} | {:.0e} | {el:.0} s |\n",
@@ -50,16 +57,18 @@ pub(super) fn settling_section(s: &mut Report, quick: bool) -> Result<()> {
         Target::AtMost(0.02),
         !quick,
     );
-    s.check(
-        "settling-sphere",
-        format!(
-            "abs(U_end / steady-drag U - 1), {:.1} cells per radius",
-            r.cells_per_radius
-        ),
-        (r.u_end / u_steady - 1.0).abs(),
-        Target::AtMost(0.005),
-        true,
-    );
+    if quick {
+        s.check(
+            "settling-sphere",
+            format!(
+                "abs(U_end / steady-drag U - 1), {:.1} cells per radius",
+                r.cells_per_radius
+            ),
+            (r.u_end / u_steady - 1.0).abs(),
+            Target::AtMost(0.005),
+            true,
+        );
+    }
     Ok(())
 }
 
