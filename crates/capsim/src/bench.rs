@@ -18,6 +18,46 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// The capsule benchmark (issue 15): the default case's CFD (3-D water/air with the
+/// tube and the capsule, half domain, the `[fluid.cfd]` defaults), the capsule towed at
+/// the baseline's speed scale (20 mm/s) for `couplings` coupling intervals after one to
+/// settle the start, timed on `threads` threads. Returns the line
+/// `bench capsule-3d threads=N cells=C steps=S cell-steps/s=R`.
+pub fn capsule_bench(threads: usize, couplings: usize) -> Result<String> {
+    use capsule::fluid::{FluidModel, ShellMotion};
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    pool.install(|| -> Result<String> {
+        let case = Case::default().with_value("fluid.model", toml::Value::String("cfd".into()))?;
+        let (p, st) = coupling::from_case(&case)?;
+        let mut f =
+            coupling::CfdFluid::new(p, st).map_err(|e| anyhow::anyhow!("capsule bench: {e}"))?;
+        let dt = st.coupling_interval;
+        let u = 0.02;
+        let motion = |k: usize| ShellMotion {
+            t0: k as f64 * dt,
+            t1: (k + 1) as f64 * dt,
+            x: u * (k + 1) as f64 * dt,
+            u,
+            a: if k == 0 { u / dt } else { 0.0 },
+        };
+        f.advance(&motion(0))?;
+        let s0 = f.stats().steps;
+        let t = Instant::now();
+        for k in 1..=couplings {
+            f.advance(&motion(k))?;
+        }
+        let el = t.elapsed().as_secs_f64();
+        let steps = f.stats().steps - s0;
+        let cells = f.cells();
+        Ok(format!(
+            "bench capsule-3d threads={threads} cells={cells} steps={steps} cell-steps/s={:.3e}",
+            (cells * steps) as f64 / el
+        ))
+    })
+}
+
 /// Multigrid and flow-solver throughput on `threads` threads, one line per figure.
 pub fn flow_bench(threads: usize, sizes: &[usize]) -> Result<Vec<String>> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -145,6 +185,9 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
     println!("default run (1.1 s simulated): median {:.4} s over {repeats} (target < 1 s); {steps} steps, {:.2e} steps/s", mr, steps as f64 / mr);
     println!("scenario 2 sweep (25 cases):   median {:.4} s over {repeats} (target < 10 s); {:.1} cases/s", ms, 25.0 / ms);
     if flow {
+        for threads in [1, 2] {
+            println!("{}", capsule_bench(threads, 20)?);
+        }
         println!("flow solver (single runs):");
         for threads in [1, 2] {
             for l in flow_bench(threads, &[32, 64, 128])? {
@@ -153,4 +196,25 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod capsule_bench_tests {
+    #[test]
+    fn the_capsule_benchmark_prints_its_line() {
+        let l = super::capsule_bench(1, 2).unwrap();
+        let parts: Vec<&str> = l.split(' ').collect();
+        assert_eq!(&parts[..2], &["bench", "capsule-3d"], "{l}");
+        let field = |k: &str| -> f64 {
+            parts
+                .iter()
+                .find_map(|p| p.strip_prefix(&format!("{k}=")))
+                .unwrap()
+                .parse()
+                .unwrap()
+        };
+        assert_eq!(field("threads"), 1.0);
+        assert!(field("cells") > 1000.0 && field("steps") >= 2.0);
+        assert!(field("cell-steps/s") > 0.0, "{l}");
+    }
 }

@@ -113,7 +113,8 @@ enum Command {
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },
-    /// Time the default run and the scenario-2 sweep (medians of repeats).
+    /// Time the default run, the scenario-2 sweep (medians of repeats), the capsule CFD
+    /// and the flow solver.
     Bench {
         /// Repeats of each measurement.
         #[arg(long, default_value_t = 5)]
@@ -121,6 +122,9 @@ enum Command {
         /// Skip the flow-solver (multigrid) benchmark.
         #[arg(long)]
         no_flow: bool,
+        /// Only the capsule CFD benchmark (`bench capsule-3d ...` per thread count).
+        #[arg(long)]
+        capsule: bool,
     },
 }
 
@@ -347,7 +351,19 @@ fn real_main(cli: Cli) -> Result<()> {
             }
             sweep::command(&which, &out, &parse_sets(&set)?)?;
         }
-        Command::Bench { repeats, no_flow } => bench::run(repeats.max(1), !no_flow)?,
+        Command::Bench {
+            repeats,
+            no_flow,
+            capsule,
+        } => {
+            if capsule {
+                for threads in [1, 2] {
+                    println!("{}", bench::capsule_bench(threads, 20)?);
+                }
+            } else {
+                bench::run(repeats.max(1), !no_flow)?
+            }
+        }
     }
     Ok(())
 }
