@@ -101,8 +101,36 @@ fn legend_corner(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> S
     best.1
 }
 
-/// Draws panels side by side (up to 3 per row) into a PNG.
+/// The panels' bounds, their y ranges made one (small multiples compared by eye) when
+/// `shared_y` and the panels plot the same quantity (same y label).
+fn figure_bounds(panels: &[Panel], shared_y: bool) -> Vec<((f64, f64), (f64, f64))> {
+    let mut b = bounds(panels);
+    let same = panels.windows(2).all(|w| w[0].ylabel == w[1].ylabel);
+    if shared_y && same && panels.len() > 1 {
+        let lo = b.iter().map(|x| x.1 .0).fold(f64::INFINITY, f64::min);
+        let hi = b.iter().map(|x| x.1 .1).fold(f64::NEG_INFINITY, f64::max);
+        for x in &mut b {
+            x.1 = (lo, hi);
+        }
+    }
+    b
+}
+
+/// Caption font size that fits `title` into a panel `width` pixels wide (DejaVu Sans
+/// averages ~0.55 em per character).
+fn caption_size(title: &str, width: u32) -> u32 {
+    let chars = title.chars().count().max(1) as f64;
+    ((width as f64 - 24.0) / (0.55 * chars)).clamp(10.0, 18.0) as u32
+}
+
+/// Draws panels side by side (up to 3 per row) into a PNG, each with its own y range.
 pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
+    draw_figure(path, panels, false)
+}
+
+/// Draws panels side by side (up to 3 per row) into a PNG; `shared_y`: one y range for
+/// all panels of the same quantity.
+pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> {
     register_font();
     let n = panels.len().max(1);
     let cols = n.min(3);
@@ -122,11 +150,16 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
             RGBColor(220, 130, 0),
             RGBColor(0, 150, 160),
         ];
-        for ((panel, area), ((x0, x1), (y0, y1))) in
-            panels.iter().zip(areas.iter()).zip(bounds(panels))
+        for ((panel, area), ((x0, x1), (y0, y1))) in panels
+            .iter()
+            .zip(areas.iter())
+            .zip(figure_bounds(panels, shared_y))
         {
             let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, ("sans-serif", 18))
+                .caption(
+                    &panel.title,
+                    ("sans-serif", caption_size(&panel.title, w / cols as u32)),
+                )
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(70)
@@ -183,4 +216,36 @@ pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
     }
     tmp.commit(path)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panel(title: &str, ys: &[f64]) -> Panel {
+        Panel {
+            title: title.into(),
+            xlabel: "x".into(),
+            ylabel: "y".into(),
+            series: vec![Series {
+                label: String::new(),
+                points: ys.iter().enumerate().map(|(i, &y)| (i as f64, y)).collect(),
+            }],
+            markers: false,
+        }
+    }
+
+    #[test]
+    fn small_multiples_share_their_y_range_and_long_titles_shrink() {
+        let p = [panel("a", &[0.0, 1.0]), panel("b", &[5.0, 10.0])];
+        let own = figure_bounds(&p, false);
+        assert!(own[0].1 .1 < 2.0 && own[1].1 .0 > 4.0);
+        let shared = figure_bounds(&p, true);
+        assert_eq!(shared[0].1, shared[1].1);
+        assert!(shared[0].1 .0 <= 0.0 && shared[0].1 .1 >= 10.0);
+        let long = "Scenario 3: end semi-axis L_a (coverage 50 %, 0.2 Pa s, 30 Hz, duty 0.8)";
+        let size = caption_size(long, 560);
+        assert!(size < 18 && (size as f64) * 0.55 * long.len() as f64 <= 560.0);
+        assert_eq!(caption_size("short", 560), 18);
+    }
 }

@@ -27,7 +27,7 @@
 //! ```
 
 use crate::output::write_atomic;
-use crate::plot::{draw, Panel, Series};
+use crate::plot::{Panel, Series};
 use crate::runner::run_case;
 use anyhow::{bail, Context, Result};
 use capsule::case::{merge, Case};
@@ -416,9 +416,11 @@ fn write_outputs(sf: &SweepFile, axes: &[Axis], points: &[Point], dir: &Path) ->
     write_atomic(&dir.join("table.csv"), csv.as_bytes())?;
     for (n, plot) in sf.plot.iter().enumerate() {
         let panels = make_plot(sf, axes, points, plot)?;
-        draw(
+        // panels of one plot are small multiples: one y scale
+        crate::plot::draw_figure(
             &dir.join(format!("plot{}_{}.png", n + 1, plot.quantity)),
             &panels,
+            true,
         )?;
     }
     println!(
