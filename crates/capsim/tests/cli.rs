@@ -270,12 +270,12 @@ fn a_killed_cfd_run_resumes_to_the_same_bits() {
 fn an_interrupted_sweep_leaves_no_temporary_files() {
     let dir = tmpdir("sigint");
     let mut child = capsim()
-        .args(["sweep", "scenario2", "--out"])
+        .args(["sweep", "all", "--out"])
         .arg(&dir)
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    std::thread::sleep(std::time::Duration::from_millis(700));
     let _ = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status();
