@@ -170,54 +170,54 @@ impl Default for Case {
     }
 }
 
-/// `[capsule]`
+/// `\[capsule\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CapsuleSpec {
-    /// Total length with hemispherical ends [m].
+    /// Total length with hemispherical ends \[m\].
     pub length: f64,
-    /// Radius R [m].
+    /// Radius R \[m\].
     pub radius: f64,
-    /// End semi-axis L_a [m].
+    /// End semi-axis L_a \[m\].
     pub end_semi_axis: f64,
     /// What stays fixed when L_a changes.
     pub length_rule: LengthRule,
-    /// Shell + magnet mass [kg].
+    /// Shell + magnet mass \[kg\].
     pub total_mass: f64,
-    /// Magnet mass [kg]; None: density x volume.
+    /// Magnet mass \[kg\]; None: density x volume.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub magnet_mass: Option<f64>,
-    /// Magnet density [kg/m^3].
+    /// Magnet density \[kg/m^3\].
     pub magnet_density: f64,
 }
 
-/// `[magnet]`
+/// `\[magnet\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MagnetSpec {
-    /// Head diameter [m].
+    /// Head diameter \[m\].
     pub head_diameter: f64,
-    /// Head length [m].
+    /// Head length \[m\].
     pub head_length: f64,
-    /// Tail diameter [m].
+    /// Tail diameter \[m\].
     pub tail_diameter: f64,
-    /// Tail length [m].
+    /// Tail length \[m\].
     pub tail_length: f64,
-    /// Magnetisation [A/m].
+    /// Magnetisation \[A/m\].
     pub magnetisation: f64,
     /// Head towards the front stop.
     pub head_forward: bool,
 }
 
-/// `[spring]`
+/// `\[spring\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpringSpec {
-    /// Stiffness [N/m].
+    /// Stiffness \[N/m\].
     pub stiffness: f64,
-    /// Damping [N s/m].
+    /// Damping \[N s/m\].
     pub damping: f64,
-    /// Relaxed travel [m].
+    /// Relaxed travel \[m\].
     pub rest_offset: f64,
 }
 
@@ -225,15 +225,15 @@ pub struct SpringSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StopSpec {
-    /// Gap [m].
+    /// Gap \[m\].
     pub gap: f64,
-    /// Contact stiffness [N/m].
+    /// Contact stiffness \[N/m\].
     pub stiffness: f64,
     /// Restitution coefficient of one impact.
     pub restitution: f64,
 }
 
-/// `[constraints]`
+/// `\[constraints\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConstraintsSpec {
@@ -243,7 +243,7 @@ pub struct ConstraintsSpec {
     pub back: StopSpec,
 }
 
-/// `[friction]`
+/// `\[friction\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrictionSpec {
@@ -266,42 +266,42 @@ pub enum DriveMode {
     CoilFixed,
 }
 
-/// `[drive]`
+/// `\[drive\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriveSpec {
     /// Force law.
     pub mode: DriveMode,
-    /// Frequency [Hz].
+    /// Frequency \[Hz\].
     pub frequency: f64,
     /// Duty cycle.
     pub duty: f64,
-    /// Phase [fraction of a period].
+    /// Phase \[fraction of a period\].
     pub phase: f64,
-    /// Force amplitude in prescribed mode [N].
+    /// Force amplitude in prescribed mode \[N\].
     pub amplitude: f64,
-    /// Measured force to calibrate the magnetisation to [N] (coil modes).
+    /// Measured force to calibrate the magnetisation to \[N\] (coil modes).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub calibrate_to: Option<f64>,
 }
 
-/// `[coil]`
+/// `\[coil\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoilSpec {
-    /// Inner winding diameter [m].
+    /// Inner winding diameter \[m\].
     pub inner_diameter: f64,
-    /// Outer winding diameter [m].
+    /// Outer winding diameter \[m\].
     pub outer_diameter: f64,
-    /// Axial width [m].
+    /// Axial width \[m\].
     pub width: f64,
     /// Turns.
     pub turns: f64,
-    /// Current [A].
+    /// Current \[A\].
     pub current: f64,
-    /// Magnet centroid minus coil centre, along the axis [m].
+    /// Magnet centroid minus coil centre, along the axis \[m\].
     pub axial_offset: f64,
-    /// Magnet axis above the coil axis [m].
+    /// Magnet axis above the coil axis \[m\].
     pub vertical_offset: f64,
 }
 
@@ -313,16 +313,16 @@ pub enum FluidKind {
     Reduced,
     /// Dry tube.
     None,
-    /// Two-way coupled CFD of the two-phase flow (`[fluid.cfd]`), built by the
+    /// Two-way coupled CFD of the two-phase flow (`\[fluid.cfd\]`), built by the
     /// `coupling` crate and handed in through [`Case::assemble_with`].
     Cfd,
 }
 
-/// `[fluid.reduced]`
+/// `\[fluid.reduced\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReducedSpec {
-    /// Minimum film under the capsule [m].
+    /// Minimum film under the capsule \[m\].
     pub film_thickness: f64,
     /// Back-flow fraction.
     pub back_flow: f64,
@@ -331,15 +331,15 @@ pub struct ReducedSpec {
     /// Added-mass coefficient override.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub added_mass_coefficient: Option<f64>,
-    /// Shear coefficient override [m].
+    /// Shear coefficient override \[m\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shear_coefficient: Option<f64>,
-    /// Blockage coefficient override [m].
+    /// Blockage coefficient override \[m\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub blockage_coefficient: Option<f64>,
 }
 
-/// `[fluid]`
+/// `\[fluid\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidSpec {
@@ -347,17 +347,17 @@ pub struct FluidSpec {
     pub model: FluidKind,
     /// Liquid depth / capsule height.
     pub coverage: f64,
-    /// Liquid viscosity [Pa s].
+    /// Liquid viscosity \[Pa s\].
     pub viscosity: f64,
-    /// Liquid density [kg/m^3].
+    /// Liquid density \[kg/m^3\].
     pub density: f64,
-    /// Surface tension [N/m].
+    /// Surface tension \[N/m\].
     pub surface_tension: f64,
-    /// Gas density [kg/m^3].
+    /// Gas density \[kg/m^3\].
     pub gas_density: f64,
-    /// Gas viscosity [Pa s].
+    /// Gas viscosity \[Pa s\].
     pub gas_viscosity: f64,
-    /// Gravity [m/s^2].
+    /// Gravity \[m/s^2\].
     pub gravity: f64,
     /// Reduced model coefficients.
     pub reduced: ReducedSpec,
@@ -365,53 +365,53 @@ pub struct FluidSpec {
     pub cfd: crate::cfd_spec::CfdSpec,
 }
 
-/// `[tube]`
+/// `\[tube\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TubeSpec {
-    /// Inner diameter [m].
+    /// Inner diameter \[m\].
     pub inner_diameter: f64,
-    /// Length [m].
+    /// Length \[m\].
     pub length: f64,
 }
 
-/// `[wall]`
+/// `\[wall\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
-    /// Layer thickness [m].
+    /// Layer thickness \[m\].
     pub thickness: f64,
-    /// Prony modulus [Pa].
+    /// Prony modulus \[Pa\].
     pub e_i: f64,
-    /// Long-term modulus [Pa].
+    /// Long-term modulus \[Pa\].
     pub e_inf: f64,
-    /// Dashpot viscosity [Pa s].
+    /// Dashpot viscosity \[Pa s\].
     pub eta_i: f64,
     /// Poisson ratio.
     pub poisson: f64,
-    /// Density [kg/m^3].
+    /// Density \[kg/m^3\].
     pub density: f64,
 }
 
-/// `[time]`
+/// `\[time\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
-    /// Settling [s].
+    /// Settling \[s\].
     pub settle: f64,
-    /// Actuation [s].
+    /// Actuation \[s\].
     pub actuation: f64,
     /// Relative tolerance.
     pub rtol: f64,
-    /// Event time tolerance [s].
+    /// Event time tolerance \[s\].
     pub event_tolerance: f64,
 }
 
-/// `[output]`
+/// `\[output\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
-    /// Sample spacing of the time series [s].
+    /// Sample spacing of the time series \[s\].
     pub interval: f64,
     /// Write the CSV time series.
     pub csv: bool,
@@ -475,41 +475,41 @@ pub enum RunError {
 /// Everything derived from a case that a report needs beyond the raw outputs.
 #[derive(Debug, Clone, Serialize)]
 pub struct Derived {
-    /// Shell mass [kg].
+    /// Shell mass \[kg\].
     pub shell_mass: f64,
-    /// Magnet mass [kg].
+    /// Magnet mass \[kg\].
     pub magnet_mass: f64,
-    /// Capsule volume [m^3].
+    /// Capsule volume \[m^3\].
     pub capsule_volume: f64,
-    /// Submerged volume [m^3].
+    /// Submerged volume \[m^3\].
     pub submerged_volume: f64,
-    /// Liquid depth [m].
+    /// Liquid depth \[m\].
     pub liquid_depth: f64,
-    /// Vertical fluid force (buoyancy) [N].
+    /// Vertical fluid force (buoyancy) \[N\].
     pub buoyancy: f64,
-    /// Normal load on the wall [N].
+    /// Normal load on the wall \[N\].
     pub normal_load: f64,
-    /// Coulomb limit mu_s N [N].
+    /// Coulomb limit mu_s N \[N\].
     pub friction_limit: f64,
-    /// Force amplitude in force [N] (at the initial pose in coil_fixed mode).
+    /// Force amplitude in force \[N\] (at the initial pose in coil_fixed mode).
     pub drive_amplitude: f64,
     /// How the amplitude was obtained, in words.
     pub drive_source: String,
-    /// Magnetisation used [A/m].
+    /// Magnetisation used \[A/m\].
     pub magnetisation: f64,
-    /// Mean drive force duty x amplitude [N].
+    /// Mean drive force duty x amplitude \[N\].
     pub mean_pull: f64,
-    /// Added mass [kg].
+    /// Added mass \[kg\].
     pub added_mass: f64,
-    /// Linear drag coefficient [N s/m].
+    /// Linear drag coefficient \[N s/m\].
     pub linear_drag: f64,
-    /// Shear coefficient c_s [m].
+    /// Shear coefficient c_s \[m\].
     pub shear_coefficient: f64,
-    /// Blockage coefficient c_b [m].
+    /// Blockage coefficient c_b \[m\].
     pub blockage_coefficient: f64,
     /// Added-mass coefficient used.
     pub added_mass_coefficient: f64,
-    /// Natural frequency of the magnet on its spring, shell held [Hz].
+    /// Natural frequency of the magnet on its spring, shell held \[Hz\].
     pub magnet_natural_frequency: f64,
 }
 
@@ -646,7 +646,7 @@ impl Case {
         m
     }
 
-    /// Magnet mass [kg].
+    /// Magnet mass \[kg\].
     pub fn magnet_mass(&self) -> f64 {
         self.capsule
             .magnet_mass
@@ -1243,7 +1243,7 @@ impl Case {
     }
 }
 
-/// Damping [N s/m] of a Kelvin-Voigt contact of stiffness k between bodies of reduced
+/// Damping \[N s/m\] of a Kelvin-Voigt contact of stiffness k between bodies of reduced
 /// mass m that gives restitution e: zeta = -ln e / sqrt(pi^2 + ln^2 e),
 /// c = 2 zeta sqrt(k m). (Exact for the linear contact; release at zero force makes
 /// the realised restitution slightly higher.)

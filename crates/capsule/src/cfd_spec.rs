@@ -1,4 +1,4 @@
-//! `[fluid.cfd]`: the settings of the coupled CFD fluid model (`fluid.model = "cfd"`),
+//! `\[fluid.cfd\]`: the settings of the coupled CFD fluid model (`fluid.model = "cfd"`),
 //! which the `coupling` crate builds on the flow solver. Checked here with the rest of
 //! the case so that a bad value is refused before anything runs.
 
@@ -13,28 +13,28 @@ pub const MAX_CELLS: f64 = 4e6;
 /// on a 2-core laptop, 1e10 is about three days.
 pub const MAX_CELL_STEPS: f64 = 1e10;
 
-/// `[fluid.cfd]`
+/// `\[fluid.cfd\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CfdSpec {
-    /// Cell size [m].
+    /// Cell size \[m\].
     pub cell: f64,
-    /// Length of the domain along the tube [m].
+    /// Length of the domain along the tube \[m\].
     pub length: f64,
-    /// Resolved gap between the capsule and the lumen's bottom [m].
+    /// Resolved gap between the capsule and the lumen's bottom \[m\].
     pub clearance: f64,
-    /// Longest time between two exchanges of force and motion [s].
+    /// Longest time between two exchanges of force and motion \[s\].
     pub coupling_interval: f64,
     /// Couplings between two refreshes of the added mass.
     pub added_mass_every: u32,
     /// Thickness of the real film under the capsule for the sub-grid lubrication
-    /// model [m], at most the clearance (equal: no sub-grid film).
+    /// model \[m\], at most the clearance (equal: no sub-grid film).
     pub film: f64,
-    /// Instants of the mid-plane pictures, after the start of actuation [s].
+    /// Instants of the mid-plane pictures, after the start of actuation \[s\].
     pub pictures: Vec<f64>,
     /// Also write the 3-D fields (.vti, .pvd) and the capsule surface (.vtp) then.
     pub fields: bool,
-    /// Simulated time between checkpoints of a run [s] (0: none).
+    /// Simulated time between checkpoints of a run \[s\] (0: none).
     pub checkpoint_interval: f64,
 }
 

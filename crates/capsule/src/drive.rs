@@ -1,7 +1,7 @@
 //! The magnetic drive: a PWM envelope times a force law.
 //!
 //! Force laws (case key `drive.mode`):
-//! * `prescribed`: a fixed amplitude [N] while on (the paper's simulations, 10.38 mN).
+//! * `prescribed`: a fixed amplitude \[N\] while on (the paper's simulations, 10.38 mN).
 //! * `coil_following`: the coil is kept at a fixed offset under the capsule (the
 //!   experiment's hand-held alignment); the amplitude is the Biot-Savart force at that
 //!   pose, computed once.
@@ -28,7 +28,7 @@ pub struct ForceTable {
 }
 
 impl ForceTable {
-    /// Tabulates the force for offsets in [x0, x1] with `n >= 4` points at height
+    /// Tabulates the force for offsets in \[x0, x1\] with `n >= 4` points at height
     /// `height` above the coil axis.
     pub fn new(
         magnet: Magnet,
@@ -53,7 +53,7 @@ impl ForceTable {
         }
     }
 
-    /// Force [N] at axial offset x [m] of the magnet centroid from the coil centre.
+    /// Force \[N\] at axial offset x \[m\] of the magnet centroid from the coil centre.
     pub fn force(&self, x: f64) -> f64 {
         let u = (x - self.x0) / self.dx;
         let n = self.values.len();
@@ -79,14 +79,14 @@ impl ForceTable {
 /// How the force amplitude is obtained.
 #[derive(Debug, Clone)]
 pub enum ForceLaw {
-    /// Constant amplitude [N] while on.
+    /// Constant amplitude \[N\] while on.
     Constant(f64),
     /// The coil is fixed in space: the force depends on the magnet's axial offset
     /// from the coil, `initial_offset + x_m`.
     FixedCoil {
         /// Tabulated force.
         table: Box<ForceTable>,
-        /// Offset of the magnet centroid from the coil centre at x_m = 0 [m].
+        /// Offset of the magnet centroid from the coil centre at x_m = 0 \[m\].
         initial_offset: f64,
     },
 }
@@ -101,7 +101,7 @@ pub struct Drive {
 }
 
 impl Drive {
-    /// Magnetic force on the magnet [N] at time t with the magnet displaced by `x_m` [m],
+    /// Magnetic force on the magnet \[N\] at time t with the magnet displaced by `x_m` \[m\],
     /// given that the PWM state is `on` (the integrator holds the state between edges).
     pub fn force(&self, on: bool, x_m: f64) -> f64 {
         if !on {

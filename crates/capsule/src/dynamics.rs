@@ -25,35 +25,35 @@ use crate::friction::{Coulomb, Slide};
 
 /// Index of each component of the state vector.
 pub mod ix {
-    /// Shell displacement x_s [m].
+    /// Shell displacement x_s \[m\].
     pub const XS: usize = 0;
-    /// Shell velocity [m/s].
+    /// Shell velocity \[m/s\].
     pub const VS: usize = 1;
-    /// Magnet displacement x_m [m] (lab frame, from its rest position).
+    /// Magnet displacement x_m \[m\] (lab frame, from its rest position).
     pub const XM: usize = 2;
-    /// Magnet velocity [m/s].
+    /// Magnet velocity \[m/s\].
     pub const VM: usize = 3;
-    /// Work done by the magnetic force, integral of F v_m [J].
+    /// Work done by the magnetic force, integral of F v_m \[J\].
     pub const W_MAG: usize = 4;
-    /// Energy dissipated by the spring's damper [J].
+    /// Energy dissipated by the spring's damper \[J\].
     pub const D_DAMPER: usize = 5;
-    /// Energy dissipated by contact damping while in contact [J].
+    /// Energy dissipated by contact damping while in contact \[J\].
     pub const D_CONTACT: usize = 6;
-    /// Energy dissipated by friction [J].
+    /// Energy dissipated by friction \[J\].
     pub const D_FRICTION: usize = 7;
-    /// Energy dissipated by the fluid force F_0 [J].
+    /// Energy dissipated by the fluid force F_0 \[J\].
     pub const D_FLUID: usize = 8;
-    /// Impulse of the magnetic force [N s].
+    /// Impulse of the magnetic force \[N s\].
     pub const J_MAG: usize = 9;
-    /// Impulse of friction on the shell [N s].
+    /// Impulse of friction on the shell \[N s\].
     pub const J_FRICTION: usize = 10;
-    /// Impulse of the fluid force F_0 on the shell [N s].
+    /// Impulse of the fluid force F_0 on the shell \[N s\].
     pub const J_FLUID: usize = 11;
-    /// Impulse of the front stop on the shell [N s].
+    /// Impulse of the front stop on the shell \[N s\].
     pub const J_FRONT: usize = 12;
-    /// Impulse of the back stop on the shell (negative: backwards) [N s].
+    /// Impulse of the back stop on the shell (negative: backwards) \[N s\].
     pub const J_BACK: usize = 13;
-    /// Time spent stuck [s].
+    /// Time spent stuck \[s\].
     pub const T_STICK: usize = 14;
     /// Length of the state vector.
     pub const N: usize = 15;
@@ -65,28 +65,28 @@ pub type State = [f64; ix::N];
 /// A rigid stop inside the shell, modelled as a spring-dashpot contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stop {
-    /// Gap from the magnet's rest position to the stop [m].
+    /// Gap from the magnet's rest position to the stop \[m\].
     pub gap: f64,
-    /// Contact stiffness [N/m].
+    /// Contact stiffness \[N/m\].
     pub stiffness: f64,
-    /// Contact damping [N s/m].
+    /// Contact damping \[N s/m\].
     pub damping: f64,
 }
 
 /// Parameters of the rigid-body model.
 #[derive(Debug, Clone)]
 pub struct System {
-    /// Magnet mass m_m [kg].
+    /// Magnet mass m_m \[kg\].
     pub m_magnet: f64,
-    /// Shell mass m_s [kg] (total capsule mass minus magnet).
+    /// Shell mass m_s \[kg\] (total capsule mass minus magnet).
     pub m_shell: f64,
-    /// Added mass m_a [kg].
+    /// Added mass m_a \[kg\].
     pub m_added: f64,
-    /// Spring stiffness k [N/m].
+    /// Spring stiffness k \[N/m\].
     pub k: f64,
-    /// Spring damping c [N s/m].
+    /// Spring damping c \[N s/m\].
     pub c: f64,
-    /// Travel y_0 at which the spring is relaxed [m].
+    /// Travel y_0 at which the spring is relaxed \[m\].
     pub y0: f64,
     /// Primary (front) stop, at y = +gap.
     pub front: Stop,
@@ -94,7 +94,7 @@ pub struct System {
     pub back: Stop,
     /// Friction law.
     pub friction: Coulomb,
-    /// Normal load on the wall [N].
+    /// Normal load on the wall \[N\].
     pub normal_load: f64,
     /// Magnetic drive.
     pub drive: Drive,
@@ -113,7 +113,7 @@ pub struct Mode {
     pub slide: Slide,
 }
 
-/// All forces at one state [N].
+/// All forces at one state \[N\].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Forces {
     /// Magnetic force on the magnet.
@@ -128,9 +128,9 @@ pub struct Forces {
     pub friction: f64,
     /// Fluid force F_0 on the shell (without the added-mass reaction).
     pub fluid: f64,
-    /// Shell acceleration [m/s^2].
+    /// Shell acceleration \[m/s^2\].
     pub a_shell: f64,
-    /// Magnet acceleration [m/s^2].
+    /// Magnet acceleration \[m/s^2\].
     pub a_magnet: f64,
 }
 
@@ -285,7 +285,7 @@ impl System {
         (out, n)
     }
 
-    /// Applied (non-friction) force on a shell at rest [N]: F_i + F_0(0).
+    /// Applied (non-friction) force on a shell at rest \[N\]: F_i + F_0(0).
     pub fn applied_at_rest(
         &self,
         mode: Mode,
@@ -300,7 +300,7 @@ impl System {
         f.interaction() + f.fluid
     }
 
-    /// Stored mechanical energy [J]: kinetic (shell, added mass, magnet) + spring +
+    /// Stored mechanical energy \[J\]: kinetic (shell, added mass, magnet) + spring +
     /// engaged contacts.
     pub fn stored_energy(&self, mode: Mode, s: &State) -> f64 {
         let y = s[ix::XM] - s[ix::XS];

@@ -18,19 +18,19 @@
 /// Motion of the shell over one coupling interval, handed to [`FluidModel::advance`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShellMotion {
-    /// Start of the interval [s].
+    /// Start of the interval \[s\].
     pub t0: f64,
-    /// End of the interval [s].
+    /// End of the interval \[s\].
     pub t1: f64,
-    /// Shell displacement at t1 [m].
+    /// Shell displacement at t1 \[m\].
     pub x: f64,
-    /// Shell velocity at t1 [m/s].
+    /// Shell velocity at t1 \[m/s\].
     pub u: f64,
-    /// Mean shell acceleration over the interval [m/s^2].
+    /// Mean shell acceleration over the interval \[m/s^2\].
     pub a: f64,
 }
 
-/// Decomposition of the axial fluid force at one velocity, for reporting [N].
+/// Decomposition of the axial fluid force at one velocity, for reporting \[N\].
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct ForceBreakdown {
     /// Viscous shear on the wetted shell.
@@ -42,13 +42,13 @@ pub struct ForceBreakdown {
 }
 
 impl ForceBreakdown {
-    /// Sum of the parts [N].
+    /// Sum of the parts \[N\].
     pub fn total(&self) -> f64 {
         self.shear + self.blockage + self.form
     }
 }
 
-/// Surface pressure summary [Pa, gauge relative to the gas].
+/// Surface pressure summary \[Pa, gauge relative to the gas\].
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SurfacePressure {
     /// Largest pressure on the wetted capsule surface.
@@ -61,7 +61,7 @@ pub struct SurfacePressure {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("fluid model failed at t = {t:.6} s: {reason}")]
 pub struct FluidError {
-    /// Simulation time of the failure [s].
+    /// Simulation time of the failure \[s\].
     pub t: f64,
     /// What went wrong.
     pub reason: String,
@@ -72,23 +72,23 @@ pub trait FluidModel: Send {
     /// Short name for reports.
     fn name(&self) -> &str;
 
-    /// Added mass for axial acceleration m_a [kg], constant over a coupling interval.
+    /// Added mass for axial acceleration m_a \[kg\], constant over a coupling interval.
     fn added_mass(&self) -> f64;
 
-    /// Axial fluid force F_0 [N] on the shell at velocity `u` [m/s], excluding the
+    /// Axial fluid force F_0 \[N\] on the shell at velocity `u` \[m/s\], excluding the
     /// added-mass reaction. Must be continuous in u; called inside the integrator.
     fn axial_force(&self, u: f64) -> f64;
 
     /// The same force split into its parts, for reporting.
     fn breakdown(&self, u: f64) -> ForceBreakdown;
 
-    /// Vertical fluid force on the capsule [N], positive up (buoyancy plus lift).
+    /// Vertical fluid force on the capsule \[N\], positive up (buoyancy plus lift).
     fn vertical_force(&self) -> f64;
 
     /// Surface pressure at velocity u and acceleration a, when the model knows it.
     fn surface_pressure(&self, u: f64, a: f64) -> Option<SurfacePressure>;
 
-    /// Longest interval [s] between calls to [`FluidModel::advance`]; None when the
+    /// Longest interval \[s\] between calls to [`FluidModel::advance`]; None when the
     /// model has no state of its own.
     fn coupling_interval(&self) -> Option<f64> {
         None

@@ -38,7 +38,7 @@ pub struct Coulomb {
 }
 
 impl Coulomb {
-    /// Friction force [N] while sliding in direction `slide` under normal load `n` [N].
+    /// Friction force \[N\] while sliding in direction `slide` under normal load `n` \[N\].
     pub fn sliding_force(&self, slide: Slide, n: f64) -> f64 {
         -self.kinetic * n * slide.sign()
     }

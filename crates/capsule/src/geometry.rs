@@ -25,14 +25,14 @@ pub enum LengthRule {
     KeepCylinder,
 }
 
-/// Resolved capsule geometry [m].
+/// Resolved capsule geometry \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CapsuleShape {
-    /// Radius R [m].
+    /// Radius R \[m\].
     pub radius: f64,
-    /// Axial semi-axis of each end, L_a [m].
+    /// Axial semi-axis of each end, L_a \[m\].
     pub end_semi_axis: f64,
-    /// Length of the cylindrical part [m], >= 0.
+    /// Length of the cylindrical part \[m\], >= 0.
     pub cylinder_length: f64,
 }
 
@@ -52,17 +52,17 @@ impl CapsuleShape {
         })
     }
 
-    /// Total length [m].
+    /// Total length \[m\].
     pub fn total_length(&self) -> f64 {
         self.cylinder_length + 2.0 * self.end_semi_axis
     }
 
-    /// Diameter 2R [m].
+    /// Diameter 2R \[m\].
     pub fn height(&self) -> f64 {
         2.0 * self.radius
     }
 
-    /// Local radius r(s) [m] at axial station s measured from the centre.
+    /// Local radius r(s) \[m\] at axial station s measured from the centre.
     pub fn radius_at(&self, s: f64) -> f64 {
         let half = 0.5 * self.cylinder_length;
         let e = s.abs() - half;
@@ -75,17 +75,17 @@ impl CapsuleShape {
         }
     }
 
-    /// Total volume [m^3]: pi R^2 L_cyl + (4/3) pi L_a R^2.
+    /// Total volume \[m^3\]: pi R^2 L_cyl + (4/3) pi L_a R^2.
     pub fn volume(&self) -> f64 {
         PI * self.radius.powi(2) * (self.cylinder_length + 4.0 / 3.0 * self.end_semi_axis)
     }
 
-    /// Area [m^2] of the cylinder's cross-section below depth d (circular segment).
+    /// Area \[m^2\] of the cylinder's cross-section below depth d (circular segment).
     pub fn segment_area(&self, depth: f64) -> f64 {
         segment_area(self.radius, depth)
     }
 
-    /// Exact submerged volume [m^3] at liquid depth `depth` [m] above the lowest line.
+    /// Exact submerged volume \[m^3\] at liquid depth `depth` \[m\] above the lowest line.
     pub fn submerged_volume(&self, depth: f64) -> f64 {
         let r = self.radius;
         let d = depth.clamp(0.0, 2.0 * r);
@@ -93,7 +93,7 @@ impl CapsuleShape {
         self.cylinder_length * segment_area(r, d) + self.end_semi_axis / r * cap
     }
 
-    /// Fraction of the cylinder's circumference below the liquid level, in [0, 1].
+    /// Fraction of the cylinder's circumference below the liquid level, in \[0, 1\].
     pub fn wetted_fraction(&self, depth: f64) -> f64 {
         let r = self.radius;
         let d = depth.clamp(0.0, 2.0 * r);
@@ -101,7 +101,7 @@ impl CapsuleShape {
     }
 }
 
-/// Area [m^2] of the part of a circle of radius r below a horizontal line at height
+/// Area \[m^2\] of the part of a circle of radius r below a horizontal line at height
 /// d above its lowest point: r^2 acos((r-d)/r) - (r-d) sqrt(2 r d - d^2).
 pub fn segment_area(r: f64, depth: f64) -> f64 {
     let d = depth.clamp(0.0, 2.0 * r);

@@ -114,7 +114,7 @@ pub fn error_norm<const N: usize>(
 /// (t, y), given g0 = g(t, y) and g1 = g at the end of the full step with opposite
 /// sign (`bracket` = (g0, g1)). Illinois false position on the step length, each trial re-integrated by one
 /// DP step from the start (5th-order accurate since the trial is shorter than an
-/// accepted step). Stops when the bracket is below `t_tol` [s]. Returns the step length
+/// accepted step). Stops when the bracket is below `t_tol` \[s\]. Returns the step length
 /// just past the root (so that the sign has changed) and the state there.
 pub fn locate_event<const N: usize>(
     f: &impl Fn(f64, &[f64; N]) -> [f64; N],

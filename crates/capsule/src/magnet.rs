@@ -1,14 +1,14 @@
 //! The T-shaped permanent magnet and the axial force on it in a coil's field.
 //!
 //! The magnet is uniformly magnetised along the capsule axis (+x) with magnetisation
-//! M [A/m]. It is a head cylinder (diameter d_h, length l_h) and a coaxial tail
+//! M \[A/m\]. It is a head cylinder (diameter d_h, length l_h) and a coaxial tail
 //! cylinder (d_t, l_t); by default the head faces forward (+x). The axial force in an
 //! external field B is (paper Eq. 8 generalised from the point dipole)
 //!
 //!   F_x = integral over V of (M . grad) B_x dV = M integral over V of dB_x/dx dV,
 //!
 //! and since the integrand is an x-derivative the x-integration is exact:
-//! F_x = M [ sum over end faces of (n_x integral B_x dA) ], the "magnetic charge"
+//! F_x = M \[ sum over end faces of (n_x integral B_x dA) \], the "magnetic charge"
 //! form. [`Magnet::axial_force`] uses that form; [`Magnet::axial_force_volume`]
 //! integrates the volume form with a central-difference gradient, as a check.
 //! Far from the coil both tend to the dipole limit m dB_x/dx with m = M V.
@@ -22,15 +22,15 @@ use std::f64::consts::PI;
 /// Geometry and magnetisation of the T-shaped magnet.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Magnet {
-    /// Head diameter [m].
+    /// Head diameter \[m\].
     pub head_diameter: f64,
-    /// Head length [m].
+    /// Head length \[m\].
     pub head_length: f64,
-    /// Tail diameter [m].
+    /// Tail diameter \[m\].
     pub tail_diameter: f64,
-    /// Tail length [m].
+    /// Tail length \[m\].
     pub tail_length: f64,
-    /// Magnetisation along +x [A/m].
+    /// Magnetisation along +x \[A/m\].
     pub magnetisation: f64,
     /// Whether the head is the forward (+x) end.
     pub head_forward: bool,
@@ -57,13 +57,13 @@ impl Magnet {
         }
     }
 
-    /// Magnet volume [m^3].
+    /// Magnet volume \[m^3\].
     pub fn volume(&self) -> f64 {
         PI * (0.25 * self.head_diameter.powi(2) * self.head_length
             + 0.25 * self.tail_diameter.powi(2) * self.tail_length)
     }
 
-    /// Dipole moment m = M V [A m^2].
+    /// Dipole moment m = M V \[A m^2\].
     pub fn moment(&self) -> f64 {
         self.magnetisation * self.volume()
     }
@@ -92,7 +92,7 @@ impl Magnet {
         ]
     }
 
-    /// Axial force [N] on the magnet with its centroid at axial offset `dx` from the
+    /// Axial force \[N\] on the magnet with its centroid at axial offset `dx` from the
     /// coil centre and height `dy` above the coil axis (coil axis parallel to the
     /// magnet axis), by the exact face form of the volume integral.
     pub fn axial_force(&self, coil: &ThickSolenoid, dx: f64, dy: f64) -> f64 {
@@ -120,8 +120,8 @@ impl Magnet {
         self.magnetisation * f
     }
 
-    /// Axial force [N] from the volume form M integral dB_x/dx dV, the gradient by a
-    /// central difference of step `h` [m]. Slower; used to check [`Magnet::axial_force`].
+    /// Axial force \[N\] from the volume form M integral dB_x/dx dV, the gradient by a
+    /// central difference of step `h` \[m\]. Slower; used to check [`Magnet::axial_force`].
     pub fn axial_force_volume(&self, coil: &ThickSolenoid, dx: f64, dy: f64, h: f64) -> f64 {
         let g = GaussLegendre::new(6);
         let ga = GaussLegendre::new(12);
@@ -141,7 +141,7 @@ impl Magnet {
         self.magnetisation * f
     }
 
-    /// Point-dipole force [N]: m dB_x/dx at the centroid (central difference, step h).
+    /// Point-dipole force \[N\]: m dB_x/dx at the centroid (central difference, step h).
     pub fn dipole_force(&self, coil: &ThickSolenoid, dx: f64, dy: f64, h: f64) -> f64 {
         let grad = (coil.bx_at(dx + h, dy, 0.0) - coil.bx_at(dx - h, dy, 0.0)) / (2.0 * h);
         self.moment() * grad

@@ -7,26 +7,26 @@
 /// A PWM drive signal with values in {0, amplitude}.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pwm {
-    /// Frequency f [Hz], > 0.
+    /// Frequency f \[Hz\], > 0.
     pub frequency: f64,
     /// Duty cycle D in (0, 1].
     pub duty: f64,
     /// Phase as a fraction of the period in [0, 1): the first rising edge is at
     /// start + phase T.
     pub phase: f64,
-    /// Time of the first period [s] (end of settling).
+    /// Time of the first period \[s\] (end of settling).
     pub start: f64,
-    /// Time after which the signal is off [s].
+    /// Time after which the signal is off \[s\].
     pub stop: f64,
 }
 
 impl Pwm {
-    /// Period T = 1/f [s].
+    /// Period T = 1/f \[s\].
     pub fn period(&self) -> f64 {
         1.0 / self.frequency
     }
 
-    /// Cycle index and position within the cycle [s] of time t (t >= first edge).
+    /// Cycle index and position within the cycle \[s\] of time t (t >= first edge).
     fn cycle(&self, t: f64) -> (f64, f64) {
         let p = self.period();
         let tau = t - self.start - self.phase * p;

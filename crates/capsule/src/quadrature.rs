@@ -4,7 +4,7 @@
 //! from the Chebyshev-like initial guess cos(pi (i - 1/4) / (n + 1/2))
 //! (Abramowitz & Stegun 25.4.29); weights w_i = 2 / ((1 - x_i^2) P_n'(x_i)^2).
 
-/// An n-point Gauss-Legendre rule on [-1, 1].
+/// An n-point Gauss-Legendre rule on \[-1, 1\].
 #[derive(Debug, Clone)]
 pub struct GaussLegendre {
     /// Nodes in (-1, 1), ascending.
@@ -42,7 +42,7 @@ impl GaussLegendre {
         Self { nodes, weights }
     }
 
-    /// Nodes and weights mapped to the interval [a, b].
+    /// Nodes and weights mapped to the interval \[a, b\].
     pub fn on(&self, a: f64, b: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         let h = 0.5 * (b - a);
         let m = 0.5 * (a + b);
@@ -52,7 +52,7 @@ impl GaussLegendre {
             .map(move |(x, w)| (m + h * x, h * w))
     }
 
-    /// Composite rule: `panels` equal sub-intervals of [a, b], each with this rule.
+    /// Composite rule: `panels` equal sub-intervals of \[a, b\], each with this rule.
     pub fn composite(&self, a: f64, b: f64, panels: usize) -> Vec<(f64, f64)> {
         let panels = panels.max(1);
         let h = (b - a) / panels as f64;

@@ -7,7 +7,7 @@
 //!
 //! * **Buoyancy** (vertical): rho_l g V_sub + rho_g g (V - V_sub), with V_sub the exact
 //!   submerged volume ([`crate::geometry`]).
-//! * **Shear** F_s = -mu u c_s, c_s [m] integrated along the capsule (station s,
+//! * **Shear** F_s = -mu u c_s, c_s \[m\] integrated along the capsule (station s,
 //!   local radius r(s)):
 //!   - the lubrication film between the shell and the wall. A cylinder of radius r
 //!     sliding along its axis over a conformal wall with clearance
@@ -41,24 +41,24 @@ use crate::geometry::{segment_area, CapsuleShape};
 use crate::quadrature::GaussLegendre;
 use std::f64::consts::PI;
 
-/// Inputs of the reduced model [SI].
+/// Inputs of the reduced model \[SI\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReducedFluidParams {
     /// Capsule shape.
     pub shape: CapsuleShape,
-    /// Radius of the lumen (tube inner radius minus wall layer) [m].
+    /// Radius of the lumen (tube inner radius minus wall layer) \[m\].
     pub lumen_radius: f64,
-    /// Liquid depth above the capsule's lowest line [m].
+    /// Liquid depth above the capsule's lowest line \[m\].
     pub depth: f64,
-    /// Liquid density [kg/m^3].
+    /// Liquid density \[kg/m^3\].
     pub density: f64,
-    /// Liquid dynamic viscosity [Pa s].
+    /// Liquid dynamic viscosity \[Pa s\].
     pub viscosity: f64,
-    /// Gas density [kg/m^3].
+    /// Gas density \[kg/m^3\].
     pub gas_density: f64,
-    /// Gravitational acceleration [m/s^2].
+    /// Gravitational acceleration \[m/s^2\].
     pub gravity: f64,
-    /// Minimum lubrication clearance h_f under the capsule [m].
+    /// Minimum lubrication clearance h_f under the capsule \[m\].
     pub film_thickness: f64,
     /// Fraction f_back of the displaced liquid that flows back past the capsule.
     pub back_flow: f64,
@@ -66,9 +66,9 @@ pub struct ReducedFluidParams {
     pub form_drag: f64,
     /// Override of the added-mass coefficient C_a (None: Lamb's spheroid value).
     pub added_mass_coefficient: Option<f64>,
-    /// Override of the shear coefficient c_s [m].
+    /// Override of the shear coefficient c_s \[m\].
     pub shear_coefficient: Option<f64>,
-    /// Override of the blockage coefficient c_b [m].
+    /// Override of the blockage coefficient c_b \[m\].
     pub blockage_coefficient: Option<f64>,
 }
 
@@ -76,21 +76,21 @@ pub struct ReducedFluidParams {
 #[derive(Debug, Clone)]
 pub struct ReducedFluid {
     p: ReducedFluidParams,
-    /// Shear coefficient c_s [m].
+    /// Shear coefficient c_s \[m\].
     pub c_shear: f64,
-    /// Blockage coefficient c_b [m].
+    /// Blockage coefficient c_b \[m\].
     pub c_block: f64,
-    /// Added mass [kg].
+    /// Added mass \[kg\].
     pub m_added: f64,
     /// Added-mass coefficient C_a used.
     pub ca: f64,
-    /// Submerged volume [m^3].
+    /// Submerged volume \[m^3\].
     pub v_sub: f64,
-    /// Submerged cross-section of the cylinder [m^2].
+    /// Submerged cross-section of the cylinder \[m^2\].
     pub a_sub: f64,
-    /// Open liquid cross-section beside the capsule [m^2].
+    /// Open liquid cross-section beside the capsule \[m^2\].
     pub a_open: f64,
-    /// Buoyancy (vertical) [N].
+    /// Buoyancy (vertical) \[N\].
     pub buoyancy: f64,
 }
 
@@ -124,8 +124,8 @@ fn for_wet_stations(sh: &CapsuleShape, depth: f64, mut f: impl FnMut(f64, f64, f
     }
 }
 
-/// Shear coefficient [m] of the lubrication film between the capsule and a conformal
-/// wall of radius `lumen_radius` with minimum clearance `film` [m]: the Couette shear
+/// Shear coefficient \[m\] of the lubrication film between the capsule and a conformal
+/// wall of radius `lumen_radius` with minimum clearance `film` \[m\]: the Couette shear
 /// mu u / h(z), h(z) = film + lift + z^2 / (2 R_eff), integrated across z and along
 /// the wetted length, pi sqrt(2 R_eff / (film + lift)) per unit length (F = -mu u c).
 /// Shared by the reduced model and the CFD's sub-grid film.
@@ -202,7 +202,7 @@ impl ReducedFluid {
         self.p.density * u.abs() * 2.0 * self.p.shape.radius / self.p.viscosity
     }
 
-    /// Linear drag coefficient (shear + blockage) [N s/m].
+    /// Linear drag coefficient (shear + blockage) \[N s/m\].
     pub fn linear_drag(&self) -> f64 {
         self.p.viscosity * (self.c_shear + self.c_block)
     }

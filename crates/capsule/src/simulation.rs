@@ -17,68 +17,68 @@ use crate::wall::{ContactState, WallContact};
 /// Integration and output settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunConfig {
-    /// End of settling = start of actuation [s].
+    /// End of settling = start of actuation \[s\].
     pub settle_time: f64,
-    /// Duration of actuation [s].
+    /// Duration of actuation \[s\].
     pub actuation_time: f64,
-    /// Interval between output samples [s].
+    /// Interval between output samples \[s\].
     pub output_interval: f64,
     /// Relative tolerance of the step-size control.
     pub rtol: f64,
-    /// Time tolerance of event location [s].
+    /// Time tolerance of event location \[s\].
     pub event_tolerance: f64,
-    /// Largest step [s].
+    /// Largest step \[s\].
     pub max_step: f64,
 }
 
 /// One output sample.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Shell displacement [m].
+    /// Shell displacement \[m\].
     pub x_shell: f64,
-    /// Shell velocity [m/s].
+    /// Shell velocity \[m/s\].
     pub v_shell: f64,
-    /// Magnet displacement [m].
+    /// Magnet displacement \[m\].
     pub x_magnet: f64,
-    /// Magnet velocity [m/s].
+    /// Magnet velocity \[m/s\].
     pub v_magnet: f64,
-    /// Magnetic force [N].
+    /// Magnetic force \[N\].
     pub f_magnetic: f64,
-    /// Impact (front minus back stop) force on the shell [N].
+    /// Impact (front minus back stop) force on the shell \[N\].
     pub f_impact: f64,
-    /// Spring and damper force on the shell [N].
+    /// Spring and damper force on the shell \[N\].
     pub f_spring: f64,
-    /// Friction force on the shell [N].
+    /// Friction force on the shell \[N\].
     pub f_friction: f64,
-    /// Fluid force on the shell, including the added-mass reaction [N].
+    /// Fluid force on the shell, including the added-mass reaction \[N\].
     pub f_fluid: f64,
     /// Whether the shell is stuck.
     pub stuck: bool,
-    /// Largest gauge pressure on the capsule surface [Pa] (NaN if unknown).
+    /// Largest gauge pressure on the capsule surface \[Pa\] (NaN if unknown).
     pub p_surface_max: f64,
-    /// Peak wall contact pressure [Pa].
+    /// Peak wall contact pressure \[Pa\].
     pub p_contact: f64,
-    /// Area-weighted mean gauge pressure on the capsule surface [Pa] (NaN if unknown).
+    /// Area-weighted mean gauge pressure on the capsule surface \[Pa\] (NaN if unknown).
     pub p_surface_mean: f64,
 }
 
 /// A located impact: the start of a contact with a stop.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Impact {
-    /// Time of first touch [s].
+    /// Time of first touch \[s\].
     pub t: f64,
     /// true for the front (primary) stop.
     pub front: bool,
-    /// Relative approach speed [m/s].
+    /// Relative approach speed \[m/s\].
     pub speed: f64,
-    /// Magnet travel in the shell at the located instant [m] (equals the gap up to
+    /// Magnet travel in the shell at the located instant \[m\] (equals the gap up to
     /// speed x event tolerance).
     pub travel: f64,
 }
 
-/// Energy bookkeeping over the whole run [J].
+/// Energy bookkeeping over the whole run \[J\].
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyBudget {
     /// Work done by the magnetic force.
@@ -99,7 +99,7 @@ pub struct EnergyBudget {
     pub residual: f64,
 }
 
-/// Impulse bookkeeping over the actuation [N s].
+/// Impulse bookkeeping over the actuation \[N s\].
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImpulseBudget {
     /// Magnetic force (external, on the magnet).
@@ -127,19 +127,19 @@ pub struct RunOutput {
     pub energy: EnergyBudget,
     /// Impulse budget over the actuation.
     pub impulse: ImpulseBudget,
-    /// Shell displacement at the start of actuation [m].
+    /// Shell displacement at the start of actuation \[m\].
     pub x_start: f64,
-    /// Shell displacement at the end of actuation [m].
+    /// Shell displacement at the end of actuation \[m\].
     pub x_end: f64,
     /// Fraction of the actuation time the shell was stuck.
     pub stick_fraction: f64,
-    /// Largest front and back stop forces [N].
+    /// Largest front and back stop forces \[N\].
     pub peak_front: f64,
-    /// Largest back stop force [N].
+    /// Largest back stop force \[N\].
     pub peak_back: f64,
-    /// Largest shell speed during actuation [m/s].
+    /// Largest shell speed during actuation \[m/s\].
     pub max_speed: f64,
-    /// Largest surface pressure seen [Pa] (NaN if the model gives none).
+    /// Largest surface pressure seen \[Pa\] (NaN if the model gives none).
     pub p_surface_max: f64,
     /// Wall contact at the end.
     pub contact: ContactState,
@@ -157,13 +157,13 @@ pub enum SimError {
         "simulation diverged at t = {t:.6} s: {reason} (shell x = {x:.3e} m, v = {v:.3e} m/s)"
     )]
     Diverged {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
         /// What happened.
         reason: String,
-        /// Shell displacement [m].
+        /// Shell displacement \[m\].
         x: f64,
-        /// Shell velocity [m/s].
+        /// Shell velocity \[m/s\].
         v: f64,
     },
     /// The fluid model failed.
@@ -172,7 +172,7 @@ pub enum SimError {
     /// A checkpoint could not be taken or written.
     #[error("checkpoint at t = {t:.6} s failed: {reason}")]
     Checkpoint {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
         /// Why.
         reason: String,
@@ -180,7 +180,7 @@ pub enum SimError {
     /// Stopped after a checkpoint, as [`RunControl::stop_after`] asked.
     #[error("stopped after the checkpoint at t = {t:.6} s (as asked)")]
     Stopped {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
     },
 }
@@ -214,7 +214,7 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
-    /// Simulation time of the checkpoint [s].
+    /// Simulation time of the checkpoint \[s\].
     pub fn time(&self) -> f64 {
         self.t
     }
@@ -222,7 +222,7 @@ impl Checkpoint {
 
 /// Checkpoints and resumption of a run.
 pub struct RunControl<'a> {
-    /// Simulated time between checkpoints [s] (None: none). They are taken at the end
+    /// Simulated time between checkpoints \[s\] (None: none). They are taken at the end
     /// of the first step (for a fluid with state: the first coupling) at or after each
     /// multiple.
     pub checkpoint_every: Option<f64>,

@@ -1,14 +1,14 @@
 //! Magnetic field of a thick (multi-layer) solenoid by the Biot-Savart law.
 //!
 //! The coil is a winding of rectangular cross-section: radii R1..R2, axial width L,
-//! N turns carrying current I, so the turn density is n = N / ((R2 - R1) L) [1/m^2].
+//! N turns carrying current I, so the turn density is n = N / ((R2 - R1) L) \[1/m^2\].
 //! Its field is the superposition of circular loops. The field of one loop of radius
 //! a, at axial distance z from its plane and radial distance rho from its axis, is
 //! (Smythe, *Static and Dynamic Electricity*, 7.10; Jackson 5.37 in closed form),
 //! with alpha^2 = (a - rho)^2 + z^2, beta^2 = (a + rho)^2 + z^2, m = 1 - alpha^2/beta^2:
 //!
-//!   B_z   = mu0 I / (2 pi beta)       [ (a^2 - rho^2 - z^2)/alpha^2 E(m) + K(m) ]
-//!   B_rho = mu0 I z / (2 pi beta rho) [ (a^2 + rho^2 + z^2)/alpha^2 E(m) - K(m) ]
+//!   B_z   = mu0 I / (2 pi beta)       \[ (a^2 - rho^2 - z^2)/alpha^2 E(m) + K(m) \]
+//!   B_rho = mu0 I z / (2 pi beta rho) \[ (a^2 + rho^2 + z^2)/alpha^2 E(m) - K(m) \]
 //!
 //! K and E are the complete elliptic integrals (parameter m = k^2), computed by the
 //! arithmetic-geometric mean. The winding is then integrated by composite
@@ -20,7 +20,7 @@
 use crate::quadrature::GaussLegendre;
 use std::f64::consts::PI;
 
-/// Vacuum permeability [H/m] (CODATA 2018 value; 4 pi 1e-7 to 1e-9 relative).
+/// Vacuum permeability \[H/m\] (CODATA 2018 value; 4 pi 1e-7 to 1e-9 relative).
 pub const MU0: f64 = 1.256_637_062_12e-6;
 
 /// Complete elliptic integrals K(m) and E(m), parameter m = k^2 in [0, 1).
@@ -48,8 +48,8 @@ pub fn elliptic_ke(m: f64) -> (f64, f64) {
     (k, k * (1.0 - sum))
 }
 
-/// Axial and radial field [T] of one circular loop of radius `a` [m] carrying
-/// `current` [A], at axial distance `z` and radial distance `rho` (>= 0).
+/// Axial and radial field \[T\] of one circular loop of radius `a` \[m\] carrying
+/// `current` \[A\], at axial distance `z` and radial distance `rho` (>= 0).
 pub fn loop_field(a: f64, current: f64, z: f64, rho: f64) -> (f64, f64) {
     let c = MU0 * current / (2.0 * PI);
     if rho < 1e-12 * a {
@@ -70,15 +70,15 @@ pub fn loop_field(a: f64, current: f64, z: f64, rho: f64) -> (f64, f64) {
 /// A thick solenoid of rectangular winding cross-section.
 #[derive(Debug, Clone)]
 pub struct ThickSolenoid {
-    /// Inner winding radius R1 [m].
+    /// Inner winding radius R1 \[m\].
     pub inner_radius: f64,
-    /// Outer winding radius R2 [m].
+    /// Outer winding radius R2 \[m\].
     pub outer_radius: f64,
-    /// Axial winding width L [m].
+    /// Axial winding width L \[m\].
     pub width: f64,
     /// Number of turns N.
     pub turns: f64,
-    /// Current I [A]; positive gives B_x > 0 at the centre.
+    /// Current I \[A\]; positive gives B_x > 0 at the centre.
     pub current: f64,
     /// Quadrature over the winding: (radial, axial) node lists with weights.
     rule_r: Vec<(f64, f64)>,
@@ -121,12 +121,12 @@ impl ThickSolenoid {
         }
     }
 
-    /// Turn density n = N / ((R2 - R1) L) [1/m^2].
+    /// Turn density n = N / ((R2 - R1) L) \[1/m^2\].
     pub fn turn_density(&self) -> f64 {
         self.turns / ((self.outer_radius - self.inner_radius) * self.width)
     }
 
-    /// Field (B_axial, B_radial) [T] at axial coordinate `x` and radial distance `rho`
+    /// Field (B_axial, B_radial) \[T\] at axial coordinate `x` and radial distance `rho`
     /// in the coil frame.
     pub fn field(&self, x: f64, rho: f64) -> (f64, f64) {
         let n = self.turn_density();
@@ -141,13 +141,13 @@ impl ThickSolenoid {
         (n * bx, n * br)
     }
 
-    /// Axial field B_x [T] at the Cartesian point (x, y, z) of the coil frame.
+    /// Axial field B_x \[T\] at the Cartesian point (x, y, z) of the coil frame.
     pub fn bx_at(&self, x: f64, y: f64, z: f64) -> f64 {
         self.field(x, (y * y + z * z).sqrt()).0
     }
 
-    /// Closed-form on-axis field of the thick solenoid [T] at axial coordinate `x`:
-    /// B = mu0 J / 2 [ w ln((R2 + sqrt(R2^2 + w^2)) / (R1 + sqrt(R1^2 + w^2))) ]
+    /// Closed-form on-axis field of the thick solenoid \[T\] at axial coordinate `x`:
+    /// B = mu0 J / 2 \[ w ln((R2 + sqrt(R2^2 + w^2)) / (R1 + sqrt(R1^2 + w^2))) \]
     /// evaluated between w = x - L/2 and w = x + L/2, with J = n I.
     pub fn on_axis_closed_form(&self, x: f64) -> f64 {
         let (r1, r2) = (self.inner_radius, self.outer_radius);
@@ -162,7 +162,7 @@ impl ThickSolenoid {
 
 /// Direct numerical Biot-Savart line integral of the solenoid, for checking: every
 /// quadrature loop is cut into `segments` straight segments and
-/// dB = mu0 I / (4 pi) dl x r / |r|^3 is summed. Returns (B_x, B_y, B_z) [T] at a
+/// dB = mu0 I / (4 pi) dl x r / |r|^3 is summed. Returns (B_x, B_y, B_z) \[T\] at a
 /// Cartesian point of the coil frame (x along the coil axis).
 pub fn biot_savart_line_integral(coil: &ThickSolenoid, p: [f64; 3], segments: usize) -> [f64; 3] {
     let n = coil.turn_density();

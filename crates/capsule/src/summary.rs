@@ -13,19 +13,19 @@ use serde::Serialize;
 /// Summary of one run (SI units).
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// Shell displacement over the actuation time [m].
+    /// Shell displacement over the actuation time \[m\].
     pub displacement: f64,
-    /// Mean speed over the actuation time [m/s].
+    /// Mean speed over the actuation time \[m/s\].
     pub mean_speed: f64,
-    /// Largest shell speed [m/s].
+    /// Largest shell speed \[m/s\].
     pub max_speed: f64,
     /// Reynolds number rho U 2R / mu at the mean speed.
     pub reynolds_mean: f64,
     /// Reynolds number at the largest speed.
     pub reynolds_max: f64,
-    /// Largest front (primary) stop force [N].
+    /// Largest front (primary) stop force \[N\].
     pub peak_impact_front: f64,
-    /// Largest back (secondary) stop force [N].
+    /// Largest back (secondary) stop force \[N\].
     pub peak_impact_back: f64,
     /// Number of front impacts during the run.
     pub impacts_front: usize,
@@ -37,15 +37,15 @@ pub struct Summary {
     pub pull_to_friction_ratio: f64,
     /// Regime, in words.
     pub regime: String,
-    /// Energy budget [J].
+    /// Energy budget \[J\].
     pub energy: EnergyBudget,
-    /// Impulse budget over the actuation [N s].
+    /// Impulse budget over the actuation \[N s\].
     pub impulse: ImpulseBudget,
-    /// Largest estimated gauge pressure on the capsule surface [Pa] (None if unknown).
+    /// Largest estimated gauge pressure on the capsule surface \[Pa\] (None if unknown).
     pub surface_pressure_max: Option<f64>,
-    /// Peak contact pressure on the wall at the end [Pa].
+    /// Peak contact pressure on the wall at the end \[Pa\].
     pub wall_peak_pressure: f64,
-    /// Contact half-width on the wall [m].
+    /// Contact half-width on the wall \[m\].
     pub wall_contact_half_width: f64,
     /// Contact half-width over layer thickness (Hertz assumes it small).
     pub wall_half_space_ratio: f64,

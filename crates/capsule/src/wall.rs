@@ -10,7 +10,7 @@
 //! (plane strain). With the conformal curvature of the tube, 1/R_eff = 1/R - 1/R_t.
 //! Hertz's line contact (Johnson, *Contact Mechanics*, 4.2) gives the half-width
 //! b^2 = 4 w R_eff (1 - nu^2) / (pi E) and peak pressure p0 = 2 w / (pi b) for a line
-//! load w [N/m]. For the viscoelastic layer we use the Lee-Radok solution for a
+//! load w \[N/m\]. For the viscoelastic layer we use the Lee-Radok solution for a
 //! non-decreasing contact: E is replaced by the hereditary integral,
 //! b^2(t) = (4 R_eff (1 - nu^2) / pi) integral J(t - s) dw(s), kept with one internal
 //! variable q(t) = integral exp(-(t-s)/tau_c) dw(s).
@@ -24,36 +24,36 @@
 /// Material and geometry of the wall contact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallModel {
-    /// Prony modulus E_i [Pa].
+    /// Prony modulus E_i \[Pa\].
     pub e_i: f64,
-    /// Long-time modulus E_inf [Pa].
+    /// Long-time modulus E_inf \[Pa\].
     pub e_inf: f64,
-    /// Dashpot viscosity eta_i [Pa s].
+    /// Dashpot viscosity eta_i \[Pa s\].
     pub eta_i: f64,
     /// Poisson ratio of the layer.
     pub poisson: f64,
-    /// Layer thickness [m].
+    /// Layer thickness \[m\].
     pub thickness: f64,
-    /// Effective radius of curvature of the contact [m].
+    /// Effective radius of curvature of the contact \[m\].
     pub r_eff: f64,
-    /// Length of line contact [m] (the capsule's cylindrical part).
+    /// Length of line contact \[m\] (the capsule's cylindrical part).
     pub contact_length: f64,
 }
 
 impl WallModel {
-    /// Instantaneous modulus E_0 = E_i + E_inf [Pa].
+    /// Instantaneous modulus E_0 = E_i + E_inf \[Pa\].
     pub fn e0(&self) -> f64 {
         self.e_i + self.e_inf
     }
-    /// Relaxation time tau = eta_i / E_i [s].
+    /// Relaxation time tau = eta_i / E_i \[s\].
     pub fn relaxation_time(&self) -> f64 {
         self.eta_i / self.e_i
     }
-    /// Retardation (creep) time tau_c = tau E_0 / E_inf [s].
+    /// Retardation (creep) time tau_c = tau E_0 / E_inf \[s\].
     pub fn retardation_time(&self) -> f64 {
         self.relaxation_time() * self.e0() / self.e_inf
     }
-    /// Creep compliance J(t) [1/Pa].
+    /// Creep compliance J(t) \[1/Pa\].
     pub fn creep_compliance(&self, t: f64) -> f64 {
         1.0 / self.e_inf
             - (1.0 / self.e_inf - 1.0 / self.e0()) * (-t / self.retardation_time()).exp()
@@ -75,13 +75,13 @@ pub struct WallContact {
 /// Contact quantities at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactState {
-    /// Normal load on the wall [N].
+    /// Normal load on the wall \[N\].
     pub load: f64,
-    /// Half-width of the contact strip b [m].
+    /// Half-width of the contact strip b \[m\].
     pub half_width: f64,
-    /// Peak contact pressure p0 [Pa].
+    /// Peak contact pressure p0 \[Pa\].
     pub peak_pressure: f64,
-    /// Mean contact pressure over the strip, w / (2b) [Pa].
+    /// Mean contact pressure over the strip, w / (2b) \[Pa\].
     pub mean_pressure: f64,
 }
 
@@ -95,8 +95,8 @@ impl WallContact {
         }
     }
 
-    /// Advances the internal variable over `dt` [s] while the total normal load
-    /// changes linearly to `load` [N].
+    /// Advances the internal variable over `dt` \[s\] while the total normal load
+    /// changes linearly to `load` \[N\].
     pub fn advance(&mut self, dt: f64, load: f64) {
         let tc = self.model.retardation_time();
         let dw = (load - self.load) / self.model.contact_length;
