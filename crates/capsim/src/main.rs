@@ -135,6 +135,12 @@ pub fn load_case(path: Option<&Path>) -> Result<Case> {
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("reading case file {}", p.display()))?;
+            if text.parse::<toml::Table>().is_ok_and(|t| t.is_empty()) {
+                eprintln!(
+                    "note: {} sets no keys: this is the embedded baseline (capsim init writes it with every key)",
+                    p.display()
+                );
+            }
             Case::from_toml(&text).with_context(|| format!("in case file {}", p.display()))
         }
     }

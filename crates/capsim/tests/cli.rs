@@ -299,3 +299,13 @@ fn an_interrupted_sweep_leaves_no_temporary_files() {
     walk(&dir, &mut files);
     assert!(!files.iter().any(|f| f.contains(".tmp")), "{files:?}");
 }
+
+#[test]
+fn an_empty_case_file_says_it_is_the_baseline() {
+    let dir = tmpdir("empty");
+    let f = dir.join("empty.toml");
+    std::fs::write(&f, "# nothing\n").unwrap();
+    let o = capsim().arg("check").arg(&f).output().unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("embedded baseline"));
+}

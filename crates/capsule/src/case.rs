@@ -455,9 +455,21 @@ pub(crate) fn check(
         let lb = if lo_open { "(" } else { "[" };
         Err(CaseError::Range {
             key: key.into(),
-            value: format!("{v}"),
-            allowed: format!("in {lb}{lo}, {hi}] {unit}").trim_end().to_string(),
+            value: number(v),
+            allowed: format!("in {lb}{}, {}] {unit}", number(lo), number(hi))
+                .trim_end()
+                .to_string(),
         })
+    }
+}
+
+/// A number as a person reads it: plain in [1e-4, 1e6), else with an exponent (1e300
+/// is not 301 digits).
+fn number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 
@@ -656,7 +668,7 @@ impl Case {
     /// Checks every value; the error names the key, the value and the allowed range.
     pub fn validate(&self) -> Result<(), CaseError> {
         let c = &self.capsule;
-        check("capsule.length", c.length, 0.0, 1.0, true, "m")?;
+        check("capsule.length", c.length, 1e-3, 1.0, false, "m")?;
         check(
             "capsule.radius",
             c.radius,
@@ -856,6 +868,8 @@ impl Case {
         )?;
         let f = &self.fluid;
         let t = &self.tube;
+        // the wall's own range first: the tube's bound depends on it
+        check("wall.thickness", self.wall.thickness, 0.0, 0.5, true, "m")?;
         check(
             "tube.inner_diameter",
             t.inner_diameter,
@@ -1344,6 +1358,28 @@ mod tests {
             .to_string();
         assert!(e.contains("raise output.interval"), "{e}");
         Case::from_toml("[time]\nactuation = 100.0\n[output]\ninterval = 1e-3\n").unwrap();
+    }
+
+    #[test]
+    fn errors_blame_the_key_that_is_wrong_and_print_numbers_readably() {
+        let e = Case::from_toml("[wall]\nthickness = nan\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("wall.thickness") && !e.contains("NaN,"),
+            "{e}"
+        );
+        let e = Case::from_toml("[capsule]\nlength = 1e-300\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("capsule.length") && e.contains("1e-300"),
+            "{e}"
+        );
+        let e = Case::from_toml("[drive]\nfrequency = 1e300\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1e300") && e.len() < 120, "{e}");
     }
 
     #[test]
