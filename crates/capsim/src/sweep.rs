@@ -335,6 +335,23 @@ pub fn run_sweep(
                     let r = std::panic::catch_unwind(|| run_case(&case, &mut |_| {}));
                     match r {
                         Ok(Ok(f)) => {
+                            // each finished case at once: a killed (CFD) sweep keeps them
+                            let label: Vec<String> = c.iter().map(|i| i.to_string()).collect();
+                            let json = serde_json::json!({
+                                "summary": f.summary,
+                                "case": case,
+                                "units": "SI (m, kg, s, N, Pa, J)",
+                            });
+                            let file = out
+                                .join(&sf.name)
+                                .join("cases")
+                                .join(format!("case_{}.json", label.join("_")));
+                            if let Ok(text) = serde_json::to_string_pretty(&json) {
+                                if let Err(e) = crate::output::write_atomic(&file, text.as_bytes())
+                                {
+                                    eprintln!("warning: {e:#}");
+                                }
+                            }
                             let t0 = case.time.settle;
                             let step = (f.output.samples.len() / 1500).max(1);
                             let series = f
@@ -652,6 +669,9 @@ mod tests {
         let out = std::env::temp_dir().join(format!("capsim-sweep-{}", std::process::id()));
         let pts = run_sweep(&sf, Path::new("."), &out, &[]).unwrap();
         assert!(pts[0].result.is_ok());
+        // the finished case is on disk by itself (index per axis), the failed one not
+        assert!(out.join("t/cases/case_0.json").exists());
+        assert!(!out.join("t/cases/case_1.json").exists());
         let e = pts[1].result.as_ref().unwrap_err();
         assert!(e.contains("drive.duty"), "{e}");
         let table = std::fs::read_to_string(out.join("t/table.csv")).unwrap();
