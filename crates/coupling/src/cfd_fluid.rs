@@ -71,18 +71,13 @@ pub struct CfdStats {
     pub max_speed: f64,
 }
 
-/// The CFD fluid model. See the module docs.
-pub struct CfdFluid {
-    solver: Solver,
-    layout: Layout,
-    problem: TubeProblem,
-    settings: CfdSettings,
+/// What the coupling remembers between intervals (saved in checkpoints with the flow).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+struct Memory {
     /// Added mass (whole capsule) \[kg\].
     m_a: f64,
     /// F_0 (whole capsule) \[N\], without the sub-grid film.
     f0: f64,
-    /// Sub-grid film coefficient mu (c(film) - c(clearance)) \[N s/m\].
-    film_drag: f64,
     /// Velocity the flow was last advanced with \[m/s\].
     u_ref: f64,
     /// Drag slope D \[N s/m\] and its weighted sums (sum F_0 u, sum u^2).
@@ -103,9 +98,20 @@ pub struct CfdFluid {
     /// The acceleration the flow felt over the last interval \[m/s^2\].
     a_flow: f64,
     stats: CfdStats,
+    next_snapshot: usize,
+}
+
+/// The CFD fluid model. See the module docs.
+pub struct CfdFluid {
+    solver: Solver,
+    layout: Layout,
+    problem: TubeProblem,
+    settings: CfdSettings,
+    /// Sub-grid film coefficient mu (c(film) - c(clearance)) \[N s/m\].
+    film_drag: f64,
+    mem: Memory,
     plan: SnapshotPlan,
     sink: Option<Sink>,
-    next_snapshot: usize,
 }
 
 /// mu (c(film) - c(clearance)) [N s/m]: the sub-grid film's drag per unit velocity.
@@ -124,20 +130,7 @@ pub fn film_drag(p: &TubeProblem, s: &CfdSettings) -> f64 {
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Saved {
     flow: flow::ns::state::FlowState,
-    m_a: f64,
-    f0: f64,
-    last_pressure: f64,
-    last_viscous: f64,
-    fy: f64,
-    p_surface: SurfacePressure,
-    flow_pressure: Vec<(f64, f64)>,
-    unit_pressure: Vec<(f64, f64)>,
-    a_flow: f64,
-    stats: CfdStats,
-    next_snapshot: usize,
-    u_ref: f64,
-    drag: f64,
-    drag_sums: (f64, f64),
+    mem: Memory,
     collected: Option<crate::snapshots::Collected>,
 }
 
@@ -164,25 +157,12 @@ impl CfdFluid {
             layout,
             problem,
             settings,
-            m_a: 0.0,
-            f0: 0.0,
             film_drag: film_drag(&problem, &settings),
-            u_ref: 0.0,
-            drag: 0.0,
-            drag_sums: (0.0, 0.0),
-            last_pressure: 0.0,
-            last_viscous: 0.0,
-            fy: 0.0,
-            p_surface: SurfacePressure::default(),
-            flow_pressure: Vec::new(),
-            unit_pressure: Vec::new(),
-            a_flow: 0.0,
-            stats: CfdStats::default(),
+            mem: Memory::default(),
             plan: SnapshotPlan::default(),
             sink: None,
-            next_snapshot: 0,
         };
-        me.m_a = me.solve_added_mass()?;
+        me.mem.m_a = me.solve_added_mass()?;
         me.read_loads(0.0);
         Ok(me)
     }
@@ -191,7 +171,7 @@ impl CfdFluid {
     pub fn with_snapshots(mut self, plan: SnapshotPlan, sink: Sink) -> Self {
         self.plan = plan;
         self.sink = Some(sink);
-        self.next_snapshot = 0;
+        self.mem.next_snapshot = 0;
         self
     }
 
@@ -200,11 +180,11 @@ impl CfdFluid {
         let Some(sink) = &self.sink else {
             return Ok(());
         };
-        while self.next_snapshot < self.plan.times.len()
-            && self.plan.times[self.next_snapshot] <= t + 1e-9
+        while self.mem.next_snapshot < self.plan.times.len()
+            && self.plan.times[self.mem.next_snapshot] <= t + 1e-9
         {
-            let n = self.next_snapshot;
-            self.next_snapshot += 1;
+            let n = self.mem.next_snapshot;
+            self.mem.next_snapshot += 1;
             let p_ref = self.reference_pressure();
             let plane = mid_plane(&self.solver, t, p_ref, u);
             let mut files = None;
@@ -251,7 +231,7 @@ impl CfdFluid {
 
     /// Work counters.
     pub fn stats(&self) -> CfdStats {
-        self.stats
+        self.mem.stats
     }
 
     /// Cells of the (half) grid.
@@ -261,7 +241,7 @@ impl CfdFluid {
 
     fn solve_added_mass(&mut self) -> Result<f64, FlowError> {
         let (m, p) = self.solver.added_mass_pressures(CAPSULE, Axis::X)?;
-        self.unit_pressure = self.capsule_pieces(&p);
+        self.mem.unit_pressure = self.capsule_pieces(&p);
         Ok(2.0 * m[0])
     }
 
@@ -290,13 +270,13 @@ impl CfdFluid {
     fn read_loads(&mut self, a: f64) {
         let forces = self.solver.body_forces([0.0; 3]);
         let b = forces[CAPSULE.0];
-        self.last_pressure = 2.0 * b.pressure[0];
-        self.last_viscous = 2.0 * b.viscous[0];
-        let f_flow = self.last_pressure + self.last_viscous;
-        self.f0 = f_flow + self.m_a * a;
-        self.fy = 2.0 * (b.pressure[1] + b.viscous[1]);
+        self.mem.last_pressure = 2.0 * b.pressure[0];
+        self.mem.last_viscous = 2.0 * b.viscous[0];
+        let f_flow = self.mem.last_pressure + self.mem.last_viscous;
+        self.mem.f0 = f_flow + self.mem.m_a * a;
+        self.mem.fy = 2.0 * (b.pressure[1] + b.viscous[1]);
         let p_ref = self.reference_pressure();
-        self.p_surface = SurfacePressure {
+        self.mem.p_surface = SurfacePressure {
             max: b.p_max - p_ref,
             mean: b.p_mean - p_ref,
         };
@@ -306,8 +286,8 @@ impl CfdFluid {
             .iter()
             .map(|x| x - p_ref)
             .collect();
-        self.flow_pressure = self.capsule_pieces(&p);
-        self.a_flow = a;
+        self.mem.flow_pressure = self.capsule_pieces(&p);
+        self.mem.a_flow = a;
     }
 
     /// The largest stable flow step now \[s\].
@@ -340,9 +320,9 @@ impl CfdFluid {
             self.solver.bc[1] = ends;
             self.solver.step(dt).map_err(|e| flow_error(t, e))?;
             t += dt;
-            self.stats.steps += 1;
+            self.mem.stats.steps += 1;
             let v = self.solver.max_face_speed();
-            self.stats.max_speed = self.stats.max_speed.max(v);
+            self.mem.stats.max_speed = self.mem.stats.max_speed.max(v);
             if v.is_nan() || v > SPEED_LIMIT {
                 return Err(FluidError {
                     t,
@@ -362,36 +342,38 @@ impl FluidModel for CfdFluid {
     }
 
     fn added_mass(&self) -> f64 {
-        self.m_a
+        self.mem.m_a
     }
 
     fn axial_force(&self, u: f64) -> f64 {
-        self.f0 - self.drag * (u - self.u_ref) - self.film_drag * u
+        self.mem.f0 - self.mem.drag * (u - self.mem.u_ref) - self.film_drag * u
     }
 
     fn breakdown(&self, u: f64) -> ForceBreakdown {
         // shear = the viscous traction plus the sub-grid film; the pressure part
         // (blockage and form drag together, less the added-mass reaction) in `blockage`
         ForceBreakdown {
-            shear: self.last_viscous - self.film_drag * u,
-            blockage: self.f0 - self.last_viscous,
+            shear: self.mem.last_viscous - self.film_drag * u,
+            blockage: self.mem.f0 - self.mem.last_viscous,
             form: 0.0,
         }
     }
 
     fn vertical_force(&self) -> f64 {
-        self.fy
+        self.mem.fy
     }
 
     fn surface_pressure(&self, _u: f64, a: f64) -> Option<SurfacePressure> {
         // the flow's pressure plus the inviscid response to the acceleration's change
         // since (impacts are shorter than a coupling interval)
-        let da = a - self.a_flow;
-        if self.flow_pressure.len() != self.unit_pressure.len() || self.flow_pressure.is_empty() {
-            return Some(self.p_surface);
+        let da = a - self.mem.a_flow;
+        if self.mem.flow_pressure.len() != self.mem.unit_pressure.len()
+            || self.mem.flow_pressure.is_empty()
+        {
+            return Some(self.mem.p_surface);
         }
         let (mut max, mut sum, mut area) = (f64::NEG_INFINITY, 0.0, 0.0);
-        for ((p, s), (q, _)) in self.flow_pressure.iter().zip(&self.unit_pressure) {
+        for ((p, s), (q, _)) in self.mem.flow_pressure.iter().zip(&self.mem.unit_pressure) {
             let v = p + da * q;
             max = max.max(v);
             sum += v * s;
@@ -402,7 +384,7 @@ impl FluidModel for CfdFluid {
             mean: if area > 0.0 {
                 sum / area
             } else {
-                self.p_surface.mean
+                self.mem.p_surface.mean
             },
         })
     }
@@ -414,20 +396,7 @@ impl FluidModel for CfdFluid {
     fn save_state(&self) -> Option<Vec<u8>> {
         let saved = Saved {
             flow: self.solver.state(),
-            m_a: self.m_a,
-            f0: self.f0,
-            last_pressure: self.last_pressure,
-            last_viscous: self.last_viscous,
-            fy: self.fy,
-            p_surface: self.p_surface,
-            flow_pressure: self.flow_pressure.clone(),
-            unit_pressure: self.unit_pressure.clone(),
-            a_flow: self.a_flow,
-            stats: self.stats,
-            next_snapshot: self.next_snapshot,
-            u_ref: self.u_ref,
-            drag: self.drag,
-            drag_sums: self.drag_sums,
+            mem: self.mem.clone(),
             collected: self
                 .sink
                 .as_ref()
@@ -444,20 +413,7 @@ impl FluidModel for CfdFluid {
         self.solver
             .restore(&saved.flow)
             .map_err(|e| bad(format!("CFD checkpoint does not fit this case's grid: {e}")))?;
-        self.m_a = saved.m_a;
-        self.f0 = saved.f0;
-        self.last_pressure = saved.last_pressure;
-        self.last_viscous = saved.last_viscous;
-        self.fy = saved.fy;
-        self.p_surface = saved.p_surface;
-        self.flow_pressure = saved.flow_pressure;
-        self.unit_pressure = saved.unit_pressure;
-        self.a_flow = saved.a_flow;
-        self.stats = saved.stats;
-        self.next_snapshot = saved.next_snapshot;
-        self.u_ref = saved.u_ref;
-        self.drag = saved.drag;
-        self.drag_sums = saved.drag_sums;
+        self.mem = saved.mem;
         if let (Some(sink), Some(c)) = (&self.sink, saved.collected) {
             *sink.lock().unwrap_or_else(|e| e.into_inner()) = c;
         }
@@ -475,25 +431,26 @@ impl FluidModel for CfdFluid {
             });
         }
         self.advance_flow(motion)?;
-        self.stats.couplings += 1;
+        self.mem.stats.couplings += 1;
         if self
+            .mem
             .stats
             .couplings
             .is_multiple_of(self.settings.added_mass_every.max(1))
         {
-            self.m_a = self
+            self.mem.m_a = self
                 .solve_added_mass()
                 .map_err(|e| flow_error(motion.t1, e))?;
         }
         self.read_loads(motion.a);
-        self.u_ref = motion.u;
-        let (fu, uu) = self.drag_sums;
-        self.drag_sums = (
-            0.9 * fu + self.f0 * motion.u,
+        self.mem.u_ref = motion.u;
+        let (fu, uu) = self.mem.drag_sums;
+        self.mem.drag_sums = (
+            0.9 * fu + self.mem.f0 * motion.u,
             0.9 * uu + motion.u * motion.u,
         );
-        self.drag = if self.drag_sums.1 > 0.0 {
-            (-self.drag_sums.0 / self.drag_sums.1).max(0.0)
+        self.mem.drag = if self.mem.drag_sums.1 > 0.0 {
+            (-self.mem.drag_sums.0 / self.mem.drag_sums.1).max(0.0)
         } else {
             0.0
         };
