@@ -320,6 +320,9 @@ pub fn describe(s: &Summary) -> String {
             }
         );
     }
+    for w in &s.warnings {
+        let _ = writeln!(out, "warning       : {w}");
+    }
     let _ = writeln!(
         out,
         "wall contact  : peak {:.2} kPa, half-width {:.3} mm (b/h = {:.2})",

@@ -309,3 +309,25 @@ fn an_empty_case_file_says_it_is_the_baseline() {
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("embedded baseline"));
 }
+
+#[test]
+fn a_run_beyond_the_tube_says_so() {
+    let dir = tmpdir("far");
+    let o = capsim()
+        .args([
+            "run",
+            "--set",
+            "tube.length=0.001",
+            "--set",
+            "output.png=false",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("beyond the tube's length"), "{text}");
+    let json = std::fs::read_to_string(dir.join("default.json")).unwrap();
+    assert!(json.contains("beyond the tube"), "{json}");
+}

@@ -57,6 +57,8 @@ pub struct Summary {
     pub steps: usize,
     /// Located events.
     pub events: usize,
+    /// What a reader should know about this run's validity (empty when nothing).
+    pub warnings: Vec<String>,
 }
 
 impl Summary {
@@ -103,8 +105,22 @@ impl Summary {
             fluid_model: fluid_model.to_string(),
             steps: out.steps,
             events: out.events,
+            warnings: warnings(case, out),
         }
     }
+}
+
+/// Conditions under which the run's answer leaves what the model represents.
+fn warnings(case: &Case, out: &RunOutput) -> Vec<String> {
+    let mut w = Vec::new();
+    let travel = (out.x_end - out.x_start).abs();
+    if travel > case.tube.length {
+        w.push(format!(
+            "the capsule travelled {travel:.3} m, beyond the tube's length tube.length = {} m: the model's tube has no ends",
+            case.tube.length
+        ));
+    }
+    w
 }
 
 /// Regime from the stuck fraction and the mean-pull-to-friction ratio.
