@@ -419,59 +419,8 @@ pub struct OutputSpec {
     pub png: bool,
 }
 
-/// A rejected case value.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CaseError {
-    /// The file is not valid TOML or has unknown keys / wrong types.
-    #[error("case file: {0}")]
-    Parse(String),
-    /// A value outside its allowed range.
-    #[error("{key} = {value}: must be {allowed}")]
-    Range {
-        /// Dotted key.
-        key: String,
-        /// Value given.
-        value: String,
-        /// Allowed range, in words.
-        allowed: String,
-    },
-    /// The combination of values is inconsistent.
-    #[error("{0}")]
-    Inconsistent(String),
-}
-
-pub(crate) fn check(
-    key: &str,
-    v: f64,
-    lo: f64,
-    hi: f64,
-    lo_open: bool,
-    unit: &str,
-) -> Result<(), CaseError> {
-    let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
-    if ok {
-        Ok(())
-    } else {
-        let lb = if lo_open { "(" } else { "[" };
-        Err(CaseError::Range {
-            key: key.into(),
-            value: number(v),
-            allowed: format!("in {lb}{}, {}] {unit}", number(lo), number(hi))
-                .trim_end()
-                .to_string(),
-        })
-    }
-}
-
-/// A number as a person reads it: plain in [1e-4, 1e6), else with an exponent (1e300
-/// is not 301 digits).
-fn number(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+use crate::range_check::check;
+pub use crate::range_check::CaseError;
 
 /// Why a case could not be run to the end.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -997,7 +946,15 @@ impl Case {
         let v = shape.volume();
         let vs = shape.submerged_volume(f.coverage * 2.0 * c.radius);
         if f.model == FluidKind::Cfd {
-            f.cfd.validate(self)?;
+            f.cfd.validate(&crate::cfd_spec::CfdContext {
+                capsule_length: c.length,
+                capsule_radius: c.radius,
+                lumen_radius: 0.5 * self.tube.inner_diameter - self.wall.thickness,
+                tube_length: self.tube.length,
+                drive_frequency: self.drive.frequency,
+                duration: self.time.settle + self.time.actuation,
+                actuation: self.time.actuation,
+            })?;
         }
         let lift = if f.model != FluidKind::None {
             f.gravity * (f.density * vs + f.gas_density * (v - vs))

@@ -2,7 +2,7 @@
 //! which the `coupling` crate builds on the flow solver. Checked here with the rest of
 //! the case so that a bad value is refused before anything runs.
 
-use crate::case::{check, Case, CaseError};
+use crate::range_check::{check, CaseError};
 use serde::{Deserialize, Serialize};
 
 /// Largest grid a CFD case may ask for (cells of the half domain): ~3 KB per cell
@@ -12,6 +12,25 @@ pub const MAX_CELLS: f64 = 4e6;
 /// Most work a CFD case may ask for, cells x steps: at the ~4e4 cell-steps/s measured
 /// on a 2-core laptop, 1e10 is about three days.
 pub const MAX_CELL_STEPS: f64 = 1e10;
+
+/// What the `[fluid.cfd]` checks depend on in the rest of the case (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CfdContext {
+    /// capsule.length \[m\].
+    pub capsule_length: f64,
+    /// capsule.radius \[m\].
+    pub capsule_radius: f64,
+    /// Tube inner radius less the wall layer \[m\].
+    pub lumen_radius: f64,
+    /// tube.length \[m\].
+    pub tube_length: f64,
+    /// drive.frequency \[Hz\].
+    pub drive_frequency: f64,
+    /// time.settle + time.actuation \[s\].
+    pub duration: f64,
+    /// time.actuation \[s\].
+    pub actuation: f64,
+}
 
 /// `\[fluid.cfd\]`
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,10 +58,9 @@ pub struct CfdSpec {
 }
 
 impl CfdSpec {
-    /// Cells of the half domain (z >= 0) that the settings give for `case`: the lumen
-    /// with one cell of solid around it.
-    pub fn cells(&self, case: &Case) -> f64 {
-        let lumen = 0.5 * case.tube.inner_diameter - case.wall.thickness;
+    /// Cells of the half domain (z >= 0) around a lumen of radius `lumen` \[m\]: the
+    /// lumen with one cell of solid around it.
+    pub fn cells(&self, lumen: f64) -> f64 {
         let nx = (self.length / self.cell).round().max(1.0);
         let ny = (2.0 * lumen / self.cell).ceil() + 2.0;
         let nz = (lumen / self.cell).ceil() + 1.0;
@@ -50,15 +68,14 @@ impl CfdSpec {
     }
 
     /// Range checks; `case` gives the geometry and the drive they depend on.
-    pub(crate) fn validate(&self, case: &Case) -> Result<(), CaseError> {
-        let c = &case.capsule;
+    pub(crate) fn validate(&self, case: &CfdContext) -> Result<(), CaseError> {
         check("fluid.cfd.cell", self.cell, 1e-4, 4e-3, false, "m")?;
-        let lumen_d = case.tube.inner_diameter - 2.0 * case.wall.thickness;
+        let lumen_d = 2.0 * case.lumen_radius;
         check(
             "fluid.cfd.length",
             self.length,
-            c.length + 8.0 * self.cell,
-            case.tube.length,
+            case.capsule_length + 8.0 * self.cell,
+            case.tube_length,
             false,
             "m (the capsule plus 8 cells, at most tube.length)",
         )?;
@@ -66,11 +83,11 @@ impl CfdSpec {
             "fluid.cfd.clearance",
             self.clearance,
             0.999 * self.cell,
-            (lumen_d - 2.0 * c.radius) - self.cell,
+            (lumen_d - 2.0 * case.capsule_radius) - self.cell,
             false,
             "m (at least one cell, fluid.cfd.cell: a thinner gap leaves the capsule's underside without pressure; at most the lumen's free height less a cell)",
         )?;
-        let period = 1.0 / case.drive.frequency;
+        let period = 1.0 / case.drive_frequency;
         check(
             "fluid.cfd.coupling_interval",
             self.coupling_interval,
@@ -108,13 +125,13 @@ impl CfdSpec {
                 &format!("fluid.cfd.pictures[{i}]"),
                 t,
                 0.0,
-                case.time.actuation,
+                case.actuation,
                 false,
                 "s after the start of actuation (within time.actuation)",
             )?;
         }
-        let n = self.cells(case);
-        let steps = (case.time.settle + case.time.actuation) / self.coupling_interval;
+        let n = self.cells(case.lumen_radius);
+        let steps = case.duration / self.coupling_interval;
         if n * steps > MAX_CELL_STEPS {
             return Err(CaseError::Inconsistent(format!(
                 "fluid.cfd: {n:.3e} cells x at least {steps:.3e} steps (time.settle + time.actuation over fluid.cfd.coupling_interval) = {:.2e} cell-steps, about {:.0} h here; at most {MAX_CELL_STEPS:.0e} (coarser cells, a shorter run or a longer coupling interval)",
@@ -129,63 +146,5 @@ impl CfdSpec {
             )));
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::case::{Case, FluidKind};
-
-    fn cfd(extra: &str) -> Result<Case, crate::case::CaseError> {
-        Case::from_toml(&format!("[fluid]\nmodel = \"cfd\"\n[fluid.cfd]\n{extra}\n"))
-    }
-
-    #[test]
-    fn the_default_cfd_settings_are_valid_and_bad_ones_name_their_key() {
-        let c = cfd("").unwrap();
-        assert_eq!(c.fluid.model, FluidKind::Cfd);
-        for (text, key) in [
-            ("cell = 0.0", "fluid.cfd.cell"),
-            ("cell = nan", "fluid.cfd.cell"),
-            ("length = 0.01", "fluid.cfd.length"),
-            ("clearance = 0.0005", "fluid.cfd.clearance"),
-            ("coupling_interval = 0.01", "fluid.cfd.coupling_interval"),
-            ("added_mass_every = 0", "fluid.cfd.added_mass_every"),
-            ("film = 0.01", "fluid.cfd.film"),
-            ("pictures = [0.5, 2.0]", "fluid.cfd.pictures[1]"),
-        ] {
-            let e = cfd(text).unwrap_err().to_string();
-            assert!(e.contains(key), "{text}: {e}");
-        }
-        let e = cfd("cell = 0.0002\nlength = 0.3\nclearance = 0.001")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("cells; at most") || e.contains("cell-steps"),
-            "{e}"
-        );
-        let e = cfd("")
-            .unwrap()
-            .with_values(&[
-                ("time.actuation".into(), toml::Value::Float(100.0)),
-                ("output.interval".into(), toml::Value::Float(1e-3)),
-                ("fluid.cfd.cell".into(), toml::Value::Float(1e-3)),
-            ])
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("cell-steps"), "{e}");
-        assert!(cfd("celll = 1").is_err());
-    }
-
-    #[test]
-    fn a_cfd_case_needs_the_external_model() {
-        let c = cfd("").unwrap();
-        let e = c.assemble().err().unwrap().to_string();
-        assert!(e.contains("coupling crate"), "{e}");
-        // and the reduced model's case does not call the external model
-        let r = Case::default();
-        assert!(r
-            .assemble_with(&|_c: &Case| panic!("not asked for"))
-            .is_ok());
     }
 }

@@ -19,6 +19,7 @@ pub mod integrator;
 pub mod magnet;
 pub mod pwm;
 pub mod quadrature;
+pub mod range_check;
 pub mod reduced_fluid;
 pub mod simulation;
 pub mod solenoid;
