@@ -107,13 +107,17 @@ pub const TUBE: flow::BodyId = flow::BodyId(0);
 pub const CAPSULE: flow::BodyId = flow::BodyId(1);
 
 impl Layout {
-    /// The grid that holds the lumen with one cell of solid around it.
+    /// The grid that holds the lumen with at least one cell of solid around it.
     pub fn new(p: &TubeProblem, s: &CfdSettings) -> Self {
         let h = s.cell;
-        let nx = (s.length / h).round().max(1.0) as usize;
-        // one cell of solid below, above and beside the lumen
-        let ny = (2.0 * p.lumen_radius / h).ceil() as usize + 2;
-        let nz = (p.lumen_radius / h).ceil() as usize + 1;
+        // Cell counts are multiples of 4 so that the pressure multigrid can halve every
+        // axis at least twice (80 x 14 x 7 cells could not be coarsened at all; the
+        // extra cells lie in the solid around the lumen, or lengthen the domain by
+        // less than two cells).
+        let nx = (((s.length / h) / 4.0).round().max(1.0) as usize) * 4;
+        // at least one cell of solid below, above and beside the lumen
+        let ny = ((2.0 * p.lumen_radius / h).ceil() as usize + 2).next_multiple_of(4);
+        let nz = ((p.lumen_radius / h).ceil() as usize + 1).next_multiple_of(4);
         let grid = Grid::new_3d(nx, ny, nz, h);
         let axis_y = 0.5 * ny as f64 * h;
         let bottom_y = axis_y - p.lumen_radius;
@@ -235,13 +239,14 @@ mod tests {
             film: 1e-3,
         };
         let l = Layout::new(&p, &s);
-        assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (30, 14, 7));
-        assert!((l.bottom_y - 2e-3).abs() < 1e-15);
-        assert!((l.capsule_centre[1] - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-15);
+        assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (32, 16, 8));
+        // 24 mm of lumen in 16 cells of 2 mm: two cells of solid below it
+        assert!((l.bottom_y - 4e-3).abs() < 1e-15);
+        assert!((l.capsule_centre[1] - (4e-3 + 1e-3 + 5.5e-3)).abs() < 1e-15);
         // the liquid column equals the depth
         let c = l.liquid_fraction();
         let col: f64 = (0..l.grid.ny).map(|j| c[l.grid.c(0, j, 0)]).sum::<f64>() * s.cell;
-        assert!((col - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
+        assert!((col - (4e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
         assert!(Layout::new(&problem(0.03), &s).surface_y.is_none());
     }
 }

@@ -288,14 +288,21 @@ impl Level {
     /// The next coarser level, or None if this one is too small to coarsen.
     pub fn coarsen(&self) -> Option<Level> {
         let n = self.n;
-        let r: [usize; 3] = [2, 2, if n[2] == 1 { 1 } else { 2 }];
-        for a in 0..3 {
-            if r[a] == 2 && (!n[a].is_multiple_of(2) || n[a] < 4) {
-                return None;
+        let dims = self.dims();
+        // halve every axis that can be halved (even, at least 4 cells); an axis that
+        // cannot keeps its cells (semi-coarsening), its spacing staying that of the
+        // finer level
+        let r: [usize; 3] = [0, 1, 2].map(|a| {
+            if a < dims && n[a].is_multiple_of(2) && n[a] >= 4 {
+                2
+            } else {
+                1
             }
+        });
+        if r.iter().all(|&x| x == 1) {
+            return None;
         }
         let nc = [n[0] / r[0], n[1] / r[1], n[2] / r[2]];
-        let dims = self.dims();
         let mut beta: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
         for a in 0..dims {
             let mut ncf = nc;
@@ -338,7 +345,10 @@ impl Level {
                                 cnt += 1.0;
                             }
                         }
-                        v[fidx(&nc, a, i, j, k)] = sum / cnt;
+                        // the coarse level's nominal spacing is 2h; along an axis kept
+                        // at h the difference quotient is 4 times stronger
+                        let keep = if r[a] == 1 { 4.0 } else { 1.0 };
+                        v[fidx(&nc, a, i, j, k)] = keep * sum / cnt;
                     }
                 }
             }

@@ -94,7 +94,8 @@ fn colour_sweeps_give_the_same_bits_on_one_and_two_threads() {
     let mut mixed = [Side::Neumann; 6];
     mixed[2] = Side::Periodic;
     mixed[3] = Side::Periodic;
-    // Galerkin level 1: 4^3 closed (in place), 5^3 periodic (from a copy), none
+    // Galerkin level 1: 4^3 closed (in place), 5^3 periodic (from a copy), 4 x 5 x 2
+    // (the odd periodic axis kept by the semi-coarsening)
     let cases = if cfg!(miri) {
         // small enough for the interpreter: parallel in-place passes on both smoothers
         vec![([8, 8, 4], [Side::Neumann; 6])]
@@ -108,7 +109,7 @@ fn colour_sweeps_give_the_same_bits_on_one_and_two_threads() {
     for (n, sides) in cases {
         let lev = Level::from_coefficient(n, 0.1, &beta, sides);
         let (a, b) = (sweeps(&lev, 1), sweeps(&lev, 2));
-        assert_eq!(a.1.is_empty(), n[1] == 5, "Galerkin levels for n = {n:?}");
+        assert!(!a.1.is_empty(), "no Galerkin level for n = {n:?}");
         let same = |p: &[f64], q: &[f64]| p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits());
         assert!(same(&a.0, &b.0), "red-black sweep differs, n = {n:?}");
         assert!(same(&a.1, &b.1), "Galerkin sweep differs, n = {n:?}");
@@ -193,4 +194,45 @@ fn galerkin_levels_equal_the_triple_product_2d_periodic_dirichlet_helmholtz() {
     let lev = Level::from_coefficient([nx, ny, 1], h, &beta, sides);
     let diag = noise(nx * ny, 3).iter().map(|v| v + 0.5).collect();
     check_galerkin(Level::new(lev.n, lev.h, lev.beta.clone(), diag, sides));
+}
+
+/// An axis with an odd number of cells does not stop the hierarchy (80 x 14 x 7, the
+/// half tube at 2 mm before its padding, had no coarse level at all): it keeps its
+/// cells and the others are halved. The coarse operator must still be the Laplacian:
+/// applied to p = x^2 + y^2 + z^2 at the coarse centres it gives -6 away from the
+/// boundaries (without the factor 4 on the kept axis's coefficients: -4.5).
+#[test]
+fn an_odd_axis_is_kept_while_the_others_are_coarsened() {
+    let (n, h) = ([16, 12, 7], 0.1);
+    let lev = Level::from_coefficient(n, h, &|_| 1.0, [Side::Dirichlet; 6]);
+    let mg = Multigrid::new(lev);
+    let dims: Vec<[usize; 3]> = mg.levels.iter().map(|l| l.n).collect();
+    assert_eq!(dims, vec![[16, 12, 7], [8, 6, 7], [4, 3, 7], [2, 3, 7]]);
+    let c = &mg.levels[1];
+    let hc = [2.0 * h, 2.0 * h, h];
+    let centre = |i: usize, a: usize| (i as f64 + 0.5) * hc[a];
+    let mut p = vec![0.0; c.cells()];
+    for k in 0..c.n[2] {
+        for j in 0..c.n[1] {
+            for i in 0..c.n[0] {
+                let (x, y, z) = (centre(i, 0), centre(j, 1), centre(k, 2));
+                p[i + c.n[0] * (j + c.n[1] * k)] = x * x + y * y + z * z;
+            }
+        }
+    }
+    let mut ap = vec![0.0; c.cells()];
+    c.apply(&p, &mut ap);
+    for k in 1..c.n[2] - 1 {
+        for j in 1..c.n[1] - 1 {
+            for i in 1..c.n[0] - 1 {
+                let v = ap[i + c.n[0] * (j + c.n[1] * k)];
+                assert!((v + 6.0).abs() < 1e-9, "({i}, {j}, {k}): {v}");
+            }
+        }
+    }
+    // and the hierarchy is a good preconditioner: a handful of iterations
+    let b = noise(mg.levels[0].cells(), 3);
+    let mut x = vec![0.0; b.len()];
+    let stats = mg.solve(&mut x, &b, 1e-10, 100).unwrap();
+    assert!(stats.iterations <= 20, "{} iterations", stats.iterations);
 }
