@@ -53,11 +53,41 @@ pub fn rod_in_tube_with(k: f64, n: usize, two_phase: bool) -> Result<RodInTube, 
     let b = 0.45;
     let a = k * b;
     let h = 1.0 / n as f64;
-    let nz = 4;
-    let grid = Grid::new_3d(n, n, nz, h);
+    let grid = Grid::new_3d(n, n, 4, h);
+    let centre = [0.5, 0.5, 0.0];
+    let (moving, unit) = rod_runs(grid, centre, centre, a, b, two_phase)?;
+    // zero net flux: the rod (U = 1) displaces pi a^2 per unit time, which the
+    // superposed unit axial forcing must carry back
+    let (f, force) =
+        crate::ns::coupling::zero_net_flux(moving, unit, -PI * a * a, 1.0, PI * a * a)?;
+    let d = (1.0 + k * k) * k.ln() + 1.0 - k * k;
+    let exact = 2.0 * PI * (1.0 + k * k) / d;
+    let g_exact = -4.0 / (b * b * d);
+    Ok(RodInTube {
+        k,
+        cells_across: 2.0 * b / h,
+        force,
+        exact,
+        gradient_ratio: -f / g_exact,
+    })
+}
+
+/// The two steady Stokes runs of a rod (radius a, axis through `rod_centre`) inside a
+/// tube (radius b, axis through `tube_centre`), both along z, on `grid` (periodic
+/// along z, walls elsewhere; mu = rho = 1): (A) the rod moving at U = 1 with no
+/// pressure gradient and (B) the rod at rest under a unit axial body force (a mean
+/// pressure gradient of -1). Each gives the axial flux and the rod's force per length.
+pub(crate) fn rod_runs(
+    grid: Grid,
+    rod_centre: [f64; 3],
+    tube_centre: [f64; 3],
+    a: f64,
+    b: f64,
+    two_phase: bool,
+) -> Result<(LinearRun, LinearRun), FlowError> {
     let wall = Bc::Wall { velocity: [0.0; 3] };
     let bc = [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic];
-    let run = |u_rod: f64, force: f64| -> Result<(f64, f64), FlowError> {
+    let run = |u_rod: f64, force: f64| -> Result<LinearRun, FlowError> {
         let fluid = Fluid { rho: 1.0, mu: 1.0 };
         let mut s = Solver::new(grid, bc, fluid);
         s.control.implicit_viscosity = true;
@@ -69,7 +99,7 @@ pub fn rod_in_tube_with(k: f64, n: usize, two_phase: bool) -> Result<RodInTube, 
             vec![
                 Body {
                     shape: Shape::Cylinder {
-                        centre: [0.5, 0.5, 0.0],
+                        centre: rod_centre,
                         axis: 2,
                         radius: a,
                     },
@@ -77,7 +107,7 @@ pub fn rod_in_tube_with(k: f64, n: usize, two_phase: bool) -> Result<RodInTube, 
                 },
                 Body {
                     shape: Shape::Tube {
-                        centre: [0.5, 0.5, 0.0],
+                        centre: tube_centre,
                         axis: 2,
                         radius: b,
                     },
@@ -102,36 +132,10 @@ pub fn rod_in_tube_with(k: f64, n: usize, two_phase: bool) -> Result<RodInTube, 
                 break;
             }
         }
-        let fz = s.body_forces([0.5, 0.5, 0.0])[0].total()[2] / (nz as f64 * h);
-        Ok((q, fz))
+        let fz = s.body_forces(rod_centre)[0].total()[2] / (grid.nz as f64 * grid.h);
+        Ok(LinearRun { flux: q, force: fz })
     };
-    // zero net flux: the rod (U = 1) displaces pi a^2 per unit time, which the
-    // superposed unit axial forcing must carry back
-    let (qa, fa) = run(1.0, 0.0)?;
-    let (qb, fb) = run(0.0, 1.0)?;
-    let (f, force) = crate::ns::coupling::zero_net_flux(
-        LinearRun {
-            flux: qa,
-            force: fa,
-        },
-        LinearRun {
-            flux: qb,
-            force: fb,
-        },
-        -PI * a * a,
-        1.0,
-        PI * a * a,
-    )?;
-    let d = (1.0 + k * k) * k.ln() + 1.0 - k * k;
-    let exact = 2.0 * PI * (1.0 + k * k) / d;
-    let g_exact = -4.0 / (b * b * d);
-    Ok(RodInTube {
-        k,
-        cells_across: 2.0 * b / h,
-        force,
-        exact,
-        gradient_ratio: -f / g_exact,
-    })
+    Ok((run(1.0, 0.0)?, run(0.0, 1.0)?))
 }
 
 /// Result of the sphere-in-a-tube case.

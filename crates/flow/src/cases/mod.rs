@@ -3,6 +3,7 @@
 
 pub mod bodies;
 pub mod dam_break;
+pub mod eccentric_rod;
 pub mod interfacial;
 pub mod rising_bubble;
 pub mod sloshing;

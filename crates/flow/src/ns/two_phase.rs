@@ -66,7 +66,8 @@ impl Padded {
     const G: isize = 2;
 
     /// Pads a field of `extent` values per axis, taking every value (inside or
-    /// ghost) from `fetch`.
+    /// ghost) from `fetch` (the reference for [`Padded::from_field`]).
+    #[cfg(test)]
     fn new(extent: [usize; 3], two_d: bool, fetch: impl Fn([isize; 3]) -> f64) -> Self {
         let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
         let size = [
@@ -84,6 +85,47 @@ impl Padded {
                         k as isize - ghost[2],
                     ]));
                 }
+            }
+        }
+        Self { data, size, ghost }
+    }
+
+    /// As [`Padded::new`] for a stored field `values` laid out over `extent` (i
+    /// fastest) whose entries with every index inside `0..direct[b]` are what `fetch`
+    /// returns there: those are copied row by row, `fetch` gives the rest (ghosts, and
+    /// the wrapped last face along a periodic normal). The same values, far cheaper:
+    /// the implicit viscous solve pads three components per operator application.
+    fn from_field(
+        extent: [usize; 3],
+        two_d: bool,
+        values: &[f64],
+        direct: [usize; 3],
+        fetch: impl Fn([isize; 3]) -> f64,
+    ) -> Self {
+        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
+        let size = [
+            extent[0] + 2 * ghost[0] as usize,
+            extent[1] + 2 * ghost[1] as usize,
+            extent[2] + 2 * ghost[2] as usize,
+        ];
+        let g0 = ghost[0] as usize;
+        let mut data = Vec::with_capacity(size[0] * size[1] * size[2]);
+        for k in 0..size[2] {
+            let kk = k as isize - ghost[2];
+            for j in 0..size[1] {
+                let jj = j as isize - ghost[1];
+                let inside =
+                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
+                if !inside {
+                    data.extend((0..size[0]).map(|i| fetch([i as isize - ghost[0], jj, kk])));
+                    continue;
+                }
+                let row = extent[0] * (jj as usize + extent[1] * kk as usize);
+                data.extend((0..g0).map(|i| fetch([i as isize - ghost[0], jj, kk])));
+                data.extend_from_slice(&values[row..row + direct[0]]);
+                data.extend(
+                    (g0 + direct[0]..size[0]).map(|i| fetch([i as isize - ghost[0], jj, kk])),
+                );
             }
         }
         Self { data, size, ghost }
@@ -126,6 +168,21 @@ impl Solver {
             };
         }
         Self::comp(rho, a)[Self::fi(&n, a, q)]
+    }
+
+    /// Face component a of `v`, padded with the ghosts of `bcs` ([`Solver::vel_at_bc`]).
+    fn padded_velocity(&self, bcs: &[crate::grid::bc::Bc; 6], v: &FaceFields, a: usize) -> Padded {
+        let n = self.n();
+        let mut extent = n;
+        extent[a] += 1;
+        // along a periodic normal the last face is read as the first
+        let mut direct = n;
+        if bcs[2 * a + 1] != crate::grid::bc::Bc::Periodic {
+            direct[a] += 1;
+        }
+        Padded::from_field(extent, self.grid.is_2d(), Self::comp(v, a), direct, |q| {
+            self.vel_at_bc(bcs, v, a, q)
+        })
     }
 
     /// Cell value with clamped (or wrapped) indices.
@@ -346,10 +403,14 @@ impl Solver {
             e
         };
         let pv: Vec<Padded> = (0..dims)
-            .map(|a| Padded::new(ext(a), two_d, |q| self.vel_at(v, a, q)))
+            .map(|a| self.padded_velocity(&self.bc, v, a))
             .collect();
         let pr: Vec<Padded> = (0..dims)
-            .map(|a| Padded::new(ext(a), two_d, |q| self.rho_at(rho, a, q)))
+            .map(|a| {
+                Padded::from_field(ext(a), two_d, Self::comp(rho, a), ext(a), |q| {
+                    self.rho_at(rho, a, q)
+                })
+            })
             .collect();
         let pmu = &mat.pmu;
         let mut drho = FaceFields::filled(&self.grid, 0.0);
@@ -436,21 +497,13 @@ impl Solver {
     ) -> Result<usize, FlowError> {
         let n = self.n();
         let dims = self.dims();
-        let two_d = self.grid.is_2d();
         let h2 = self.grid.h * self.grid.h;
         let hom = self.homogeneous_bc();
-        let ext = |a: usize| {
-            let mut e = n;
-            e[a] += 1;
-            e
-        };
         // A(u) on the unknown faces (0 elsewhere), ghosts from `bcs`.
         // (with_rho: the homogeneous operator of the correction, wall values 0)
         let apply =
             |u: &FaceFields, bcs: &[crate::grid::bc::Bc; 6], with_rho: bool| -> FaceFields {
-                let pv: Vec<Padded> = (0..dims)
-                    .map(|a| Padded::new(ext(a), two_d, |q| self.vel_at_bc(bcs, u, a, q)))
-                    .collect();
+                let pv: Vec<Padded> = (0..dims).map(|a| self.padded_velocity(bcs, u, a)).collect();
                 let mut out = FaceFields::filled(&self.grid, 0.0);
                 self.for_each_face(&mut out, |a, idx, o| {
                     let f = Self::fi(&n, a, idx);
@@ -549,7 +602,9 @@ impl Solver {
         if let Some(k) = &kappa {
             self.curvature_stats = k.stats;
         }
-        let pmu = Padded::new(self.n(), self.grid.is_2d(), |q| self.cell_at(&mu, q));
+        let pmu = Padded::from_field(self.n(), self.grid.is_2d(), &mu, self.n(), |q| {
+            self.cell_at(&mu, q)
+        });
         let mat = Materials { pmu, kappa, c };
         let rho0 = self.face_rho.clone();
         let v0 = self.vel.clone();
@@ -626,7 +681,70 @@ impl Solver {
 
 #[cfg(test)]
 mod tests {
-    use super::koren;
+    use super::{koren, Padded};
+    use crate::grid::bc::Bc;
+    use crate::{FaceFields, Fluid, Grid, Solver};
+
+    /// The row-copy padding gives the bits of the per-value one, ghosts included,
+    /// with periodic, moving-wall and pool sides and both grid kinds.
+    #[test]
+    fn padding_by_rows_equals_padding_by_values() {
+        let water = Fluid {
+            rho: 1000.0,
+            mu: 1e-3,
+        };
+        let wall = |v: f64| Bc::Wall {
+            velocity: [v, -0.5 * v, 0.25 * v],
+        };
+        for g in [Grid::new_3d(5, 4, 3, 0.1), Grid::new_2d(6, 3, 0.1)] {
+            for periodic_x in [false, true] {
+                let mut bc = [
+                    wall(0.3),
+                    wall(-0.2),
+                    wall(0.0),
+                    wall(1.0),
+                    wall(0.5),
+                    wall(0.7),
+                ];
+                if periodic_x {
+                    bc[0] = Bc::Periodic;
+                    bc[1] = Bc::Periodic;
+                } else {
+                    bc[1] = Bc::Pool {
+                        velocity: [0.1, 0.0, 0.0],
+                        surface: 0.2,
+                    };
+                }
+                let s = Solver::new(g, bc, water);
+                let mut v = FaceFields::filled(&g, 0.0);
+                for (i, x) in
+                    v.x.iter_mut()
+                        .chain(v.y.iter_mut())
+                        .chain(v.z.iter_mut())
+                        .enumerate()
+                {
+                    *x = ((i * 7919) % 1009) as f64 / 1009.0 - 0.5;
+                }
+                for a in 0..s.dims() {
+                    let mut e = s.n();
+                    e[a] += 1;
+                    let want = Padded::new(e, g.is_2d(), |q| s.vel_at_bc(&bc, &v, a, q));
+                    let got = s.padded_velocity(&bc, &v, a);
+                    assert_eq!(want.size, got.size);
+                    let same = want
+                        .data
+                        .iter()
+                        .zip(&got.data)
+                        .all(|(p, q)| p.to_bits() == q.to_bits());
+                    assert!(
+                        same,
+                        "component {a}, periodic x {periodic_x}, 2-D {}",
+                        g.is_2d()
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn koren_is_bounded_and_third_order_where_smooth() {
