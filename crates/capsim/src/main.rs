@@ -109,7 +109,8 @@ enum Command {
         /// report: multigrid, throughput, static-drop, contact-angle, rising-bubble,
         /// dam-break, embedded-bodies (which includes confined-cylinder),
         /// confined-cylinder, embedded-contact-angle, coupled (which includes
-        /// settling-sphere and capsule-added-mass), settling-sphere or capsule-added-mass.
+        /// capsule-added-mass, eccentric-rod and settling-sphere), capsule-added-mass,
+        /// eccentric-rod or settling-sphere.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },

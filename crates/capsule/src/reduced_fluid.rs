@@ -133,10 +133,18 @@ pub fn film_coefficient(sh: &CapsuleShape, lumen_radius: f64, depth: f64, film: 
     let mut c = 0.0;
     for_wet_stations(sh, depth, |rl, _dl, w| {
         let lift = sh.radius - rl;
-        let r_eff = 1.0 / (1.0 / rl - 1.0 / lumen_radius);
-        c += w * PI * (2.0 * r_eff / (film + lift)).sqrt();
+        c += w * film_per_length(rl, lumen_radius, film + lift);
     });
     c
+}
+
+/// Shear coefficient per unit length \[-\] of the film between a circle of radius `r`
+/// and the conformal wall of radius `lumen_radius` at the gap `gap` \[m\]:
+/// pi sqrt(2 R_eff / gap), R_eff = 1 / (1 / r - 1 / lumen_radius), the integral of
+/// 1 / h(z) across the gap h(z) = gap + z^2 / (2 R_eff) (the Couette shear mu u / h).
+pub fn film_per_length(r: f64, lumen_radius: f64, gap: f64) -> f64 {
+    let r_eff = 1.0 / (1.0 / r - 1.0 / lumen_radius);
+    PI * (2.0 * r_eff / gap).sqrt()
 }
 
 impl ReducedFluid {

@@ -33,7 +33,7 @@ fn the_default_cfd_settings_are_valid_and_bad_ones_name_their_key() {
     let e = cfd("")
         .unwrap()
         .with_values(&[
-            ("time.actuation".into(), toml::Value::Float(100.0)),
+            ("time.actuation".into(), toml::Value::Float(300.0)),
             ("output.interval".into(), toml::Value::Float(1e-3)),
             ("fluid.cfd.cell".into(), toml::Value::Float(1e-3)),
         ])

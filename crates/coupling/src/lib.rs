@@ -8,6 +8,7 @@
 
 pub mod cfd_fluid;
 pub mod domain;
+pub mod eccentric_rod;
 pub mod settling;
 pub mod snapshots;
 
@@ -93,4 +94,25 @@ fn build(case: &Case) -> Result<CfdFluid, CaseError> {
     CfdFluid::new(p, s).map_err(|e| {
         CaseError::Inconsistent(format!("[fluid.cfd]: the flow could not be set up: {e}"))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use capsule::case::Case;
+
+    /// `capsim check` and the size limit use the capsule crate's own count of the
+    /// grid's cells: it must be the grid this crate builds.
+    #[test]
+    fn the_case_files_cell_estimate_is_the_grid_built() {
+        for (cell, length) in [(2e-3, 0.16), (1.5e-3, 0.16), (1e-3, 0.08), (3e-3, 0.1)] {
+            let mut case = Case::default();
+            case.fluid.cfd.cell = cell;
+            case.fluid.cfd.length = length;
+            case.fluid.cfd.clearance = cell;
+            let (p, s) = super::from_case(&case).unwrap();
+            let g = super::Layout::new(&p, &s).grid;
+            let estimate = case.fluid.cfd.cells(p.lumen_radius);
+            assert_eq!(estimate, g.cells() as f64, "cell {cell}, length {length}");
+        }
+    }
 }

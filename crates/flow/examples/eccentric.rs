@@ -3,10 +3,20 @@
 //! rod a = 5.5 mm in the 12 mm tube).
 use flow::cases::eccentric_rod::{eccentric_rod_on_grid, EccentricAnnulus};
 fn main() {
-    let a: Vec<f64> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
+    let a: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|s| s.parse().ok())
+        .collect();
     let h = a.first().copied().unwrap_or(2e-3);
-    let gaps = if a.len() > 1 { a[1..].to_vec() } else { vec![3.25e-3, 1.3e-3, 0.65e-3] };
-    let s_res: f64 = std::env::var("RESOLVED").ok().and_then(|v| v.parse().ok()).unwrap_or(0.0);
+    let gaps = if a.len() > 1 {
+        a[1..].to_vec()
+    } else {
+        vec![3.25e-3, 1.3e-3, 0.65e-3]
+    };
+    let s_res: f64 = std::env::var("RESOLVED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.0);
     let r_eff = 5.5e-3 * 12e-3 / 6.5e-3;
     let film = |g: f64| std::f64::consts::PI * (2.0 * r_eff / g).sqrt();
     for g in gaps {

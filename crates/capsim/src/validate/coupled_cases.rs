@@ -1,6 +1,7 @@
 //! Validation sections of the coupled capsule-flow solver (crate `coupling`): a sphere
-//! settling in a closed tube against Haberman & Sayre, and the capsule's buoyancy and
-//! added mass in a full tube from the unit-acceleration solve, under grid refinement.
+//! settling in a closed tube against Haberman & Sayre, the capsule's buoyancy and
+//! added mass in a full tube from the unit-acceleration solve, under grid refinement,
+//! and the sub-grid film against the eccentric annulus's closed form.
 
 use super::report::{Report, Target};
 use anyhow::Result;
@@ -147,9 +148,71 @@ pub(super) fn capsule_added_mass_section(s: &mut Report, quick: bool) -> Result<
     Ok(())
 }
 
-/// Both coupled sections under one heading.
+/// The sub-grid film against the eccentric annulus's closed form.
+pub(super) fn eccentric_rod_section(s: &mut Report, quick: bool) -> Result<()> {
+    let p = TubeProblem::baseline(0.03, 0.3);
+    let (a, b) = (p.capsule_radius, p.lumen_radius);
+    let mean = b - a;
+    let _ = writeln!(
+        s,
+        "### `eccentric-rod`: the sub-grid film against the eccentric annulus (closed form)\n\n\
+         A rod of the capsule's radius ({:.1} mm) moving along the CFD's lumen ({:.0} mm), off its axis, \
+         narrowest gaps 0.5, 0.2 and 0.1 of the mean clearance ({:.1} mm); infinitely long, the tube \
+         closed far away (zero net flux), Stokes flow (`coupling::eccentric_rod`). Closed form: \
+         bipolar Couette drag and flux and Piercy, Hooper & Winny's Poiseuille flux \
+         (`flow::cases::eccentric_rod`). On the grid the rod sits at the resolved gap max(g, \
+         clearance), clearance = one cell as in the CFD's default, and the sub-grid film adds \
+         -(c(g) - c(s)) per unit length, the capsule's film model. Forces per length over mu U. Target: \
+         within 2 % at the capsule's resolution (2 mm cells).\n\n\
+         | cell [mm] | gap g [mm] | resolved s [mm] | grid at s | film | total | closed form at g | error | closed form's change s -> g | time |\n|---|---|---|---|---|---|---|---|---|---|",
+        1e3 * a,
+        1e3 * b,
+        1e3 * mean
+    );
+    let cells: &[f64] = if quick {
+        &[2e-3]
+    } else {
+        &[2e-3, 1e-3, 0.5e-3]
+    };
+    let mut worst_capsule: f64 = 0.0;
+    for &h in cells {
+        for frac in [0.5, 0.2, 0.1] {
+            let t = std::time::Instant::now();
+            let r = coupling::eccentric_rod::film_rod(&p, h, h, frac * mean)?;
+            let _ = writeln!(
+                s,
+                "| {} | {:.3} ({frac}) | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:+.2} % | {:+.3} | {:.0} s |",
+                1e3 * h,
+                1e3 * r.gap,
+                1e3 * r.resolved,
+                r.grid_force,
+                r.film,
+                r.force,
+                r.exact,
+                100.0 * r.rel_error(),
+                r.exact_change,
+                t.elapsed().as_secs_f64()
+            );
+            if h == 2e-3 {
+                worst_capsule = worst_capsule.max(r.rel_error().abs());
+            }
+        }
+    }
+    let _ = writeln!(s);
+    s.check(
+        "eccentric-rod",
+        "largest abs(force / closed form - 1) over the three gaps, 2 mm cells".to_string(),
+        worst_capsule,
+        Target::AtMost(0.02),
+        true,
+    );
+    Ok(())
+}
+
+/// The coupled sections under one heading.
 pub(super) fn coupled_section(s: &mut Report, quick: bool) -> Result<()> {
     let _ = writeln!(s, "## Coupled capsule and flow (crate `coupling`)\n");
     capsule_added_mass_section(s, quick)?;
+    eccentric_rod_section(s, quick)?;
     settling_section(s, quick)
 }

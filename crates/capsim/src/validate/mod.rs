@@ -24,7 +24,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 14] = [
+pub const FLOW_CASES: [&str; 15] = [
     "multigrid",
     "throughput",
     "static-drop",
@@ -39,6 +39,7 @@ pub const FLOW_CASES: [&str; 14] = [
     "coupled",
     "settling-sphere",
     "capsule-added-mass",
+    "eccentric-rod",
 ];
 
 /// Runs one flow case and writes `dir/NAME.md` (plots under `dir/validation/`).
@@ -67,6 +68,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
         "coupled" => coupled_section(&mut s, quick)?,
         "settling-sphere" => settling_section(&mut s, quick)?,
         "capsule-added-mass" => capsule_added_mass_section(&mut s, quick)?,
+        "eccentric-rod" => eccentric_rod_section(&mut s, quick)?,
         other => bail!(
             "validate --only: unknown case '{other}'; allowed: {}",
             FLOW_CASES.join(", ")

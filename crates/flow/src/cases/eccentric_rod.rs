@@ -220,6 +220,22 @@ mod tests {
         assert!(q2 < 2.6 * q0, "{q2} {q0}");
     }
 
+    /// The grid's rod at the widest of the validation's gaps (half the mean clearance)
+    /// approaches the closed form at first order or better: halving the cells at
+    /// least nearly halves the error, and 1 mm cells are within 2 %.
+    #[test]
+    fn the_grid_converges_to_the_closed_form() {
+        let an = EccentricAnnulus::with_gap(5.5e-3, 12e-3, 3.25e-3);
+        let err = |h: f64| {
+            (eccentric_rod_on_grid(an, h).unwrap().force / an.closed_tube_force() - 1.0).abs()
+        };
+        let (coarse, fine) = (err(2e-3), err(1e-3));
+        assert!(
+            fine < 0.7 * coarse && fine < 0.02,
+            "errors {coarse:.4} at 2 mm, {fine:.4} at 1 mm"
+        );
+    }
+
     #[test]
     fn a_closing_gap_approaches_the_lubrication_film() {
         let (a, b) = (5.5e-3, 12e-3);
