@@ -58,6 +58,39 @@ pub fn capsule_bench(threads: usize, couplings: usize) -> Result<String> {
     })
 }
 
+/// Memory bandwidth of a STREAM-like triad a = b + s c over 3 x 64 MB on `threads`
+/// threads (best of 5; 24 bytes per element counted), to set the capsule benchmark's
+/// rate against. Returns `bench triad threads=N GB/s=X`.
+pub fn triad_bench(threads: usize) -> Result<String> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let n = 1 << 23;
+    let (b, c) = (vec![1.0f64; n], vec![2.0f64; n]);
+    let mut a = vec![0.0f64; n];
+    let mut best = f64::INFINITY;
+    pool.install(|| {
+        for _ in 0..5 {
+            let t = Instant::now();
+            a.par_chunks_mut(1 << 16)
+                .zip(b.par_chunks(1 << 16))
+                .zip(c.par_chunks(1 << 16))
+                .for_each(|((a, b), c)| {
+                    for ((a, b), c) in a.iter_mut().zip(b).zip(c) {
+                        *a = b + 3.0 * c;
+                    }
+                });
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+    });
+    std::hint::black_box(&a);
+    Ok(format!(
+        "bench triad threads={threads} GB/s={:.1}",
+        24.0 * n as f64 / best / 1e9
+    ))
+}
+
 /// Multigrid and flow-solver throughput on `threads` threads, one line per figure.
 pub fn flow_bench(threads: usize, sizes: &[usize]) -> Result<Vec<String>> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -187,6 +220,9 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
     if flow {
         for threads in [1, 2] {
             println!("{}", capsule_bench(threads, 20)?);
+        }
+        for threads in [1, 2] {
+            println!("{}", triad_bench(threads)?);
         }
         println!("flow solver (single runs):");
         for threads in [1, 2] {

@@ -109,8 +109,8 @@ enum Command {
         /// report: multigrid, throughput, static-drop, contact-angle, rising-bubble,
         /// dam-break, embedded-bodies (which includes confined-cylinder),
         /// confined-cylinder, embedded-contact-angle, coupled (which includes
-        /// capsule-added-mass, eccentric-rod and settling-sphere), capsule-added-mass,
-        /// eccentric-rod or settling-sphere.
+        /// capsule-added-mass, eccentric-rod, box-balance and settling-sphere),
+        /// capsule-added-mass, eccentric-rod, box-balance or settling-sphere.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },
@@ -366,6 +366,9 @@ fn real_main(cli: Cli) -> Result<()> {
             if capsule {
                 for threads in [1, 2] {
                     println!("{}", bench::capsule_bench(threads, 20)?);
+                }
+                for threads in [1, 2] {
+                    println!("{}", bench::triad_bench(threads)?);
                 }
             } else {
                 bench::run(repeats.max(1), !no_flow)?

@@ -6,6 +6,7 @@
 //! the grid; [`cfd_fluid`] advances the flow with the shell's motion and reads back the
 //! force, the added mass and the surface pressure.
 
+pub mod box_balance;
 pub mod cfd_fluid;
 pub mod domain;
 pub mod eccentric_rod;

@@ -206,3 +206,24 @@ fn a_stopped_coupled_run_resumes_to_the_same_bits() {
     assert_eq!(whole.samples.len(), resumed.samples.len());
     assert!(bits(&whole) == bits(&resumed), "the resumed run differs");
 }
+
+/// Capsule, tube and liquid accelerating together: in the capsule's frame the liquid
+/// rests under -A, and both the surface integral and the box's momentum balance must
+/// give the pressure gradient's push on the displaced liquid, rho V A (half capsule).
+#[test]
+fn a_rigidly_accelerated_capsule_feels_rho_v_a_on_its_surface_and_in_the_box() {
+    let p = problem(0.05, 0.3);
+    let want = p.liquid.rho * 0.5 * capsule_volume(&p) * 2.0;
+    // (the pressure settles over the first few steps)
+    let r = coupling::box_balance::rigid_acceleration(2e-3, 2.0, 12).unwrap();
+    for &(t, fs, fb) in &r.series[6..] {
+        assert!(
+            (fs / want - 1.0).abs() < 0.01,
+            "t {t}: surface {fs:e} vs {want:e}"
+        );
+        assert!(
+            (fb / want - 1.0).abs() < 0.01,
+            "t {t}: box {fb:e} vs {want:e}"
+        );
+    }
+}

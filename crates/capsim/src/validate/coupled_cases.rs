@@ -1,7 +1,8 @@
 //! Validation sections of the coupled capsule-flow solver (crate `coupling`): a sphere
 //! settling in a closed tube against Haberman & Sayre, the capsule's buoyancy and
 //! added mass in a full tube from the unit-acceleration solve, under grid refinement,
-//! and the sub-grid film against the eccentric annulus's closed form.
+//! the sub-grid film against the eccentric annulus's closed form, and the capsule's
+//! force against an unsteady box momentum balance.
 
 use super::report::{Report, Target};
 use anyhow::Result;
@@ -209,10 +210,68 @@ pub(super) fn eccentric_rod_section(s: &mut Report, quick: bool) -> Result<()> {
     Ok(())
 }
 
+/// The capsule's surface-integral force against the box's unsteady momentum balance.
+pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
+    let _ = writeln!(
+        s,
+        "### `box-balance`: the capsule's fluid force against the momentum balance of a box around it, unsteady\n\n\
+         The capsule on the axis of a full, closed tube of 20 mm radius (0.3 Pa s, 1060 kg/m^3), in its own \
+         frame as the coupled runs are (tube wall at -U(t), the fluid feeling -A(t)), the motion prescribed: \
+         U = 20 mm/s sin(2 pi 30 Hz t), steps of 0.5 ms, two periods. The axial force from the surface \
+         integral over the cut-cell pieces against F_box = S + m b - dM/dt over a box 5 mm beyond the \
+         capsule's ends and 2.5 mm beside it (`coupling::box_balance`; S the box surface's stress and \
+         momentum flux, M and m the box fluid's momentum and mass). The largest difference over the second \
+         period, over the largest force; and, as a closed-form check of both, capsule, tube and liquid \
+         accelerating together (2 m/s^2): both must give rho V A. Target: the oscillating difference \
+         within 1 % at the capsule's resolution (2 mm cells).\n\n\
+         | cell [mm] | largest surface force [N] (half domain) | largest difference / largest force | rigid: surface / rho V A - 1 | rigid: box / rho V A - 1 | time |\n|---|---|---|---|---|---|"
+    );
+    let p = TubeProblem::baseline(0.05, 0.3);
+    let r = p.capsule_radius;
+    let half_v =
+        0.5 * std::f64::consts::PI * r * r * (p.cylinder_length + 4.0 / 3.0 * p.end_semi_axis);
+    let cells: &[f64] = if quick { &[2e-3] } else { &[2e-3, 1e-3] };
+    let mut at_capsule = f64::NAN;
+    for &h in cells {
+        let t = std::time::Instant::now();
+        let osc = coupling::box_balance::oscillating_capsule(h, 30.0, 0.02, 5e-4)
+            .map_err(|e| anyhow::anyhow!("box balance: {e}"))?;
+        let rigid = coupling::box_balance::rigid_acceleration(h, 2.0, 12)
+            .map_err(|e| anyhow::anyhow!("box balance: {e}"))?;
+        let want = p.liquid.rho * half_v * 2.0;
+        let (_, fs, fb) = *rigid.series.last().expect("steps");
+        let peak = osc.series[osc.series.len() / 2..]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.1.abs()));
+        let _ = writeln!(
+            s,
+            "| {} | {peak:.4e} | {:.2} % | {:+.2} % | {:+.2} % | {:.0} s |",
+            1e3 * h,
+            100.0 * osc.max_rel_diff,
+            100.0 * (fs / want - 1.0),
+            100.0 * (fb / want - 1.0),
+            t.elapsed().as_secs_f64()
+        );
+        if h == 2e-3 {
+            at_capsule = osc.max_rel_diff;
+        }
+    }
+    let _ = writeln!(s);
+    s.check(
+        "box-balance",
+        "largest abs(F_box - F_surface) / largest F_surface, 30 Hz, 2 mm cells".to_string(),
+        at_capsule,
+        Target::AtMost(0.01),
+        true,
+    );
+    Ok(())
+}
+
 /// The coupled sections under one heading.
 pub(super) fn coupled_section(s: &mut Report, quick: bool) -> Result<()> {
     let _ = writeln!(s, "## Coupled capsule and flow (crate `coupling`)\n");
     capsule_added_mass_section(s, quick)?;
     eccentric_rod_section(s, quick)?;
+    box_balance_section(s, quick)?;
     settling_section(s, quick)
 }

@@ -491,6 +491,56 @@ impl Solver {
         interpolate(&g, &self.p, [g.nx, g.ny, g.nz], [0.5; 3], x)
     }
 
+    /// Mass \[kg\] and momentum \[kg m/s\] of the fluid in the box [lo, hi] (snapped to
+    /// grid lines as in [`Solver::control_volume_force`]): the sums over its cells of
+    /// rho V_f and rho V_f u, V_f the cell's fluid volume (its open fraction next to
+    /// bodies), rho the cell's density (from its material fraction in a two-phase
+    /// run), u the mean of the cell's two faces per component. With the surface term
+    /// S(t) of `control_volume_force` and the body force b per unit mass, the force of
+    /// an unsteady flow on what the box holds is S + m b - dM/dt.
+    pub fn box_contents(&self, lo: [f64; 3], hi: [f64; 3]) -> (f64, [f64; 3]) {
+        let g = self.grid;
+        let dims = if g.is_2d() { 2 } else { 3 };
+        let h = g.h;
+        let n = [g.nx, g.ny, g.nz];
+        let span = |a: usize| -> std::ops::Range<usize> {
+            if a >= dims {
+                return 0..1;
+            }
+            let snap = |x: f64| ((x - g.origin[a]) / h).round().clamp(0.0, n[a] as f64) as usize;
+            snap(lo[a])..snap(hi[a])
+        };
+        let vol = if dims == 2 { h * h } else { h * h * h };
+        let material = self.material_fraction();
+        let (mut mass, mut mom) = (0.0, [0.0; 3]);
+        for k in span(2) {
+            for j in span(1) {
+                for i in span(0) {
+                    let id = g.c(i, j, k);
+                    let open = self.embedded.as_ref().map_or(1.0, |e| e.fractions.cell[id]);
+                    if open <= 0.0 {
+                        continue;
+                    }
+                    let rho = match &self.two_phase {
+                        Some(tp) if !material.is_empty() => tp.density(material[id]),
+                        _ => self.fluid.rho,
+                    };
+                    let m = rho * open * vol;
+                    mass += m;
+                    for (a, ma) in mom.iter_mut().enumerate().take(dims) {
+                        let mut hi_idx = [i, j, k];
+                        hi_idx[a] += 1;
+                        let comp = Self::comp(&self.vel, a);
+                        let u = 0.5
+                            * (comp[Self::fi(&n, a, [i, j, k])] + comp[Self::fi(&n, a, hi_idx)]);
+                        *ma += m * u;
+                    }
+                }
+            }
+        }
+        (mass, mom)
+    }
+
     /// Force of a steady flow on whatever lies inside the box [lo, hi] (snapped to
     /// grid lines), from the momentum balance of the fluid in it:
     ///

@@ -1,0 +1,120 @@
+//! The capsule's axial fluid force checked against the momentum balance of a box of
+//! fluid around it in an unsteady run (`box-balance`).
+//!
+//! The coupled force F_flow is the surface integral of pressure and viscous traction
+//! over the capsule's cut-cell pieces ([`flow::Solver::body_forces`]), the least
+//! accurate part of a cut-cell solver (the confined cylinder's lift is still far off
+//! on coarse grids). The box balance gets the same force from the fluid away from the
+//! capsule, where the fields are smooth: over a step t0 -> t1,
+//!
+//!   F_box = (S(t0) + S(t1)) / 2 + m b - (M(t1) - M(t0)) / (t1 - t0),
+//!
+//! S the box surface's stress and momentum flux
+//! ([`flow::Solver::control_volume_force`]), M and m the momentum and mass of the fluid
+//! in the box ([`flow::Solver::box_contents`]), b the body force per unit mass (the
+//! frame's -A). Set-up: the capsule on the axis of a full, closed tube of 20 mm radius
+//! (room for a box clear of both walls), oscillating at 30 Hz with 20 mm/s amplitude
+//! in the capsule's frame as the coupled runs use it (tube wall at -U(t), the fluid
+//! feeling -A(t)); the capsule's motion prescribed.
+
+use crate::domain::{CfdSettings, TubeProblem, CAPSULE};
+use crate::CfdFluid;
+use capsule::fluid::{FluidModel, ShellMotion};
+use std::f64::consts::PI;
+
+/// Result of [`oscillating_capsule`] and [`rigid_acceleration`].
+#[derive(Debug, Clone)]
+pub struct BoxBalance {
+    /// Cell size \[m\].
+    pub cell: f64,
+    /// Per step: (t_mid \[s\], surface-integral force, box-balance force) \[N\], the half
+    /// domain's (z >= 0), the surface force the mean over the step's ends.
+    pub series: Vec<(f64, f64, f64)>,
+    /// Largest |F_box - F_surface| over the second half of the run, over the largest
+    /// |F_surface| there.
+    pub max_rel_diff: f64,
+}
+
+/// The capsule oscillating at `freq` \[Hz\] with `amplitude` \[m/s\] for two periods, on
+/// cells `cell`, steps of `dt` \[s\].
+pub fn oscillating_capsule(
+    cell: f64,
+    freq: f64,
+    amplitude: f64,
+    dt: f64,
+) -> Result<BoxBalance, String> {
+    let speed = |t: f64| amplitude * (2.0 * PI * freq * t).sin();
+    let steps = (2.0 / (freq * dt)).round() as usize;
+    run(cell, dt, steps, |t0, t1| {
+        (speed(t1), (speed(t1) - speed(t0)) / dt)
+    })
+}
+
+/// The capsule, the tube and the liquid accelerating together at `accel` \[m/s^2\]
+/// (in the capsule's frame: the fluid at rest, feeling -A): both forces must be the
+/// pressure gradient's push on the displaced liquid, rho V A (for the half capsule).
+pub fn rigid_acceleration(cell: f64, accel: f64, steps: usize) -> Result<BoxBalance, String> {
+    run(cell, 5e-4, steps, |_, _| (0.0, accel))
+}
+
+/// `motion(t0, t1)` gives the shell's velocity at t1 and its acceleration over the step.
+fn run(
+    cell: f64,
+    dt: f64,
+    steps: usize,
+    motion: impl Fn(f64, f64) -> (f64, f64),
+) -> Result<BoxBalance, String> {
+    let mut p = TubeProblem::baseline(0.05, 0.3);
+    p.lumen_radius = 0.02;
+    p.depth = 2.0 * p.lumen_radius;
+    let st = CfdSettings {
+        cell,
+        length: 0.08,
+        // the capsule on the axis
+        clearance: p.lumen_radius - p.capsule_radius,
+        coupling_interval: dt,
+        added_mass_every: 1,
+        film: p.lumen_radius - p.capsule_radius,
+    };
+    let mut f = CfdFluid::new(p, st).map_err(|e| e.to_string())?;
+    let c = f.layout().capsule_centre;
+    let half_len = 0.5 * p.cylinder_length + p.end_semi_axis;
+    // 5 mm beyond the capsule's ends, 2.5 mm beside it, 12 mm inside the lumen
+    let lo = [c[0] - half_len - 5e-3, c[1] - 8e-3, 0.0];
+    let hi = [c[0] + half_len + 5e-3, c[1] + 8e-3, 8e-3];
+    let surface = |f: &CfdFluid| -> (f64, f64, f64) {
+        let s = f.solver();
+        let fs = s.body_forces([0.0; 3])[CAPSULE.0].total()[0];
+        let fb = s.control_volume_force(lo, hi)[0];
+        let (_, m) = s.box_contents(lo, hi);
+        (fs, fb, m[0])
+    };
+    let mut prev = surface(&f);
+    let mut series = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+        let (u, a) = motion(t0, t1);
+        f.advance(&ShellMotion {
+            t0,
+            t1,
+            x: 0.0,
+            u,
+            a,
+        })
+        .map_err(|e| e.to_string())?;
+        let now = surface(&f);
+        let (mass, _) = f.solver().box_contents(lo, hi);
+        let body = f.solver().body[0];
+        let f_box = 0.5 * (prev.1 + now.1) + mass * body - (now.2 - prev.2) / dt;
+        series.push((0.5 * (t0 + t1), 0.5 * (prev.0 + now.0), f_box));
+        prev = now;
+    }
+    let second = &series[steps / 2..];
+    let scale = second.iter().fold(0.0f64, |m, s| m.max(s.1.abs()));
+    let diff = second.iter().fold(0.0f64, |m, s| m.max((s.2 - s.1).abs()));
+    Ok(BoxBalance {
+        cell,
+        series,
+        max_rel_diff: diff / scale,
+    })
+}
