@@ -3,22 +3,31 @@
 docs/validation.md (a full `capsim validate --in-place` takes ~110 min; this keeps the
 report current between full runs).
 
-usage: tools/splice_validation.py docs/validation.md DIR/NAME.md [DIR/NAME.md ...]
+usage: tools/splice_validation.py [--before CASE] docs/validation.md DIR/NAME.md [...]
 
 Each NAME.md holds one or more "### `case`" sections and ends with its own
 "## Targets and verdicts" table. A section whose heading's case name already exists
 in the report replaces it (up to the next "### " or "## " heading); a new one goes
-before the "## Embedded bodies" part. The verdict rows of all spliced files replace
-the report's "## Targets and verdicts (regenerated sections)" table at its end.
+before the section "### `CASE`" given with --before, else before the "## Embedded
+bodies" part. The verdict rows of the spliced files replace the rows of the same case
+and quantity in the report's "## Targets and verdicts (regenerated sections)" table at
+its end; the table's other rows stay.
 Figures referenced by the sections must be copied to docs/validation/ separately.
 """
 import re
 import sys
 
-report_path, parts = sys.argv[1], sys.argv[2:]
+args = sys.argv[1:]
+before = None
+if args[:1] == ["--before"]:
+    before, args = args[1], args[2:]
+report_path, parts = args[0], args[1:]
 report = open(report_path, encoding="utf-8").read()
 TABLE = "## Targets and verdicts (regenerated sections)"
+old_rows = []
 if TABLE in report:
+    old_rows = [l for l in report[report.index(TABLE):].splitlines()
+                if l.startswith("| ") and not l.startswith("| case ")]
     report = report[: report.index(TABLE)].rstrip() + "\n"
 
 heading = re.compile(r"^### `([^`]+)`", re.M)
@@ -38,10 +47,17 @@ for path in parts:
             stop = nxt.start() if nxt else len(report)
             report = report[: old.start()] + section + report[stop:]
         else:
-            anchor = report.find("## Embedded bodies")
+            anchor = report.find("### `" + before + "`") if before else -1
+            anchor = anchor if anchor >= 0 else report.find("## Embedded bodies")
             anchor = anchor if anchor >= 0 else len(report)
             report = report[:anchor] + section + report[anchor:]
 
+def key(row):
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    return tuple(cells[:2])
+
+new_keys = {key(r) for r in rows}
+rows = [r for r in old_rows if key(r) not in new_keys] + rows
 if rows:
     report = report.rstrip() + "\n\n" + TABLE + "\n\n| case | quantity | measured | target | verdict |\n|---|---|---|---|---|\n"
     report += "\n".join(rows) + "\n"

@@ -131,6 +131,16 @@ impl std::fmt::Display for Defined {
     }
 }
 
+/// A number for a CSV cell in exponent form with `digits` decimals, or an empty cell
+/// where it is not defined (NaN, or infinite: the pull over a Coulomb limit of zero).
+pub(crate) fn defined_cell(x: f64, digits: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.digits$e}")
+    } else {
+        String::new()
+    }
+}
+
 /// The time series as CSV text. The surface-pressure columns are empty where the fluid
 /// model defines no surface pressure.
 pub fn samples_csv(samples: &[Sample]) -> String {

@@ -408,16 +408,21 @@ fn write_outputs(sf: &SweepFile, axes: &[Axis], points: &[Point], dir: &Path) ->
             Ok(s) => {
                 let _ = writeln!(
                     csv,
-                    "ok,{:.6e},{:.6e},{:.6e},{:.4},{:.3},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},{:.4e},\"{}\",",
+                    "ok,{:.6e},{:.6e},{:.6e},{:.4},{},{:.4e},{:.4e},{:.4e},{},{:.4e},{:.4e},{:.4e},\"{}\",",
                     s.displacement,
                     s.mean_speed,
                     s.max_speed,
                     s.stick_fraction,
-                    s.pull_to_friction_ratio,
+                    // empty where there is no Coulomb limit (zero gravity or friction)
+                    if s.pull_to_friction_ratio.is_finite() {
+                        format!("{:.3}", s.pull_to_friction_ratio)
+                    } else {
+                        String::new()
+                    },
                     s.peak_impact_front,
                     s.peak_impact_back,
                     s.reynolds_mean,
-                    s.surface_pressure_max.unwrap_or(f64::NAN),
+                    crate::output::defined_cell(s.surface_pressure_max.unwrap_or(f64::NAN), 4),
                     s.wall_peak_pressure,
                     s.derived.added_mass,
                     s.derived.linear_drag,

@@ -331,3 +331,46 @@ fn a_run_beyond_the_tube_says_so() {
     let json = std::fs::read_to_string(dir.join("default.json")).unwrap();
     assert!(json.contains("beyond the tube"), "{json}");
 }
+
+/// Issue 16: at zero gravity there is no Coulomb limit, and without liquid no surface
+/// pressure; the text says so (no "inf x the Coulomb limit") and the sweep table leaves
+/// those cells empty (no `inf`, no `NaN`).
+#[test]
+fn undefined_ratios_and_pressures_are_said_and_left_empty() {
+    let dir = tmpdir("undefined");
+    let o = capsim()
+        .args([
+            "run",
+            "--set",
+            "fluid.gravity=0",
+            "--set",
+            "time.actuation=0.05",
+            "--set",
+            "output.png=false",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("no Coulomb limit"), "{text}");
+    assert!(!text.contains("inf x"), "{text}");
+    let sweep = dir.join("g.toml");
+    std::fs::write(
+        &sweep,
+        "name = \"g\"\n[base.time]\nactuation = 0.05\n[[axis]]\nkey = \"fluid.gravity\"\nvalues = [0.0, 9.81]\n[[axis]]\nkey = \"fluid.coverage\"\nvalues = [0.0, 0.5]\n",
+    )
+    .unwrap();
+    let o = capsim()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = std::fs::read_to_string(dir.join("g").join("table.csv")).unwrap();
+    assert!(!table.contains("inf") && !table.contains("NaN"), "{table}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -132,6 +132,8 @@ pub fn classify(stick_fraction: f64, pull_ratio: f64) -> String {
             "stick-slip: stuck {:.0} % of the time; impacts and pull break friction intermittently",
             100.0 * stick_fraction
         )
+    } else if pull_ratio.is_infinite() {
+        "towed: there is no Coulomb limit (zero normal load or friction coefficient), the capsule slides freely and the fluid sets its speed".into()
     } else if pull_ratio > 1.0 {
         format!(
             "towed: the mean pull is {pull_ratio:.1} x the Coulomb limit, the capsule slides almost always and the fluid sets its speed"
