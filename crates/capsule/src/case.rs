@@ -419,8 +419,8 @@ pub struct OutputSpec {
     pub png: bool,
 }
 
-use crate::range_check::check;
 pub use crate::range_check::CaseError;
+use crate::range_check::{check, number as fmt_number};
 
 /// Why a case could not be run to the end.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -815,6 +815,21 @@ impl Case {
             false,
             "m",
         )?;
+        if let Some(v) = self.drive.calibrate_to {
+            // calibration scales the magnetisation by v / F(initial pose): a coil that
+            // pulls with no force there (no current, say) cannot be scaled to v
+            let f0 = self
+                .magnet()
+                .axial_force(&self.solenoid(), k.axial_offset, k.vertical_offset);
+            if v != 0.0 && f0.abs() <= 1e-300 {
+                return Err(CaseError::Inconsistent(format!(
+                    "drive.calibrate_to = {} N, but the coil pulls the magnet with {} N at the initial pose (coil.current = {} A): no magnetisation gives the target",
+                    fmt_number(v),
+                    fmt_number(f0),
+                    fmt_number(k.current)
+                )));
+            }
+        }
         let f = &self.fluid;
         let t = &self.tube;
         // the wall's own range first: the tube's bound depends on it
@@ -868,10 +883,10 @@ impl Case {
         check(
             "fluid.reduced.film_thickness",
             r.film_thickness,
-            0.0,
+            1e-7,
             c.radius,
-            true,
-            "m",
+            false,
+            "m (from 0.1 um, below the tissue's roughness, to the capsule radius)",
         )?;
         check("fluid.reduced.back_flow", r.back_flow, 0.0, 1.0, false, "")?;
         check("fluid.reduced.form_drag", r.form_drag, 0.0, 10.0, false, "")?;
@@ -1236,6 +1251,34 @@ mod tests {
         assert_eq!(c, again);
         // An empty file is the default.
         assert_eq!(Case::from_toml("").unwrap(), c);
+    }
+
+    /// Issue 16: a calibration the coil cannot meet, and a film far below any real
+    /// one (1e-300 m passed `check` and then failed the run with a non-finite state).
+    #[test]
+    fn impossible_calibration_and_vanishing_films_are_refused_up_front() {
+        let e = Case::from_toml(
+            "[drive]\nmode = \"coil_fixed\"\ncalibrate_to = 0.01039\n[coil]\ncurrent = 0.0\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("drive.calibrate_to") && e.contains("coil.current = 0"),
+            "{e}"
+        );
+        let e = Case::from_toml("[fluid.reduced]\nfilm_thickness = 1e-300\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("fluid.reduced.film_thickness") && e.contains("1e-300"),
+            "{e}"
+        );
+        // the smallest film allowed runs to a finite state
+        let c =
+            Case::from_toml("[fluid.reduced]\nfilm_thickness = 1e-7\n[time]\nactuation = 0.05\n")
+                .unwrap();
+        let (out, _, _) = c.simulate(&mut |_| {}).unwrap();
+        assert!((out.x_end - out.x_start).is_finite());
     }
 
     #[test]

@@ -49,7 +49,7 @@ pub(crate) fn check(
 
 /// A number as a person reads it: plain in [1e-4, 1e6), else with an exponent (1e300
 /// is not 301 digits).
-fn number(v: f64) -> String {
+pub(crate) fn number(v: f64) -> String {
     if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
         format!("{v}")
     } else {
