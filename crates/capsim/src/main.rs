@@ -69,6 +69,10 @@ enum Command {
         /// Set a case key, as in the file (repeatable): `--set fluid.model=cfd`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Print the derived quantities as JSON (SI units, full precision) instead of
+        /// the table.
+        #[arg(long)]
+        json: bool,
     },
     /// Coil force against distance (paper Fig. 3b), compared with the paper's 10.39 mN.
     Coil {
@@ -308,14 +312,20 @@ fn real_main(cli: Cli) -> Result<()> {
             output::write_atomic(&path, DEFAULT_CASE.as_bytes())?;
             println!("wrote {}", path.display());
         }
-        Command::Check { case, set } => {
+        Command::Check { case, set, json } => {
             let c = load_case_with(case.as_deref(), &set)?;
             let a = c.assemble_with(&coupling::external)?;
             let what = case
                 .as_deref()
                 .map_or("the default case".to_string(), |p| p.display().to_string());
             println!("{what}: valid");
-            println!("{}", serde_json::to_string_pretty(&a.derived)?);
+            if json {
+                let v = serde_json::json!({ "units": "SI (m, kg, s, N, Pa, Hz)", "derived": &a.derived });
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                println!("derived (SI units):");
+                print!("{}", output::derived_text(&a.derived));
+            }
             if c.fluid.model == capsule::case::FluidKind::Cfd {
                 drop(a);
                 print!("{}", cfd::describe(&c)?);

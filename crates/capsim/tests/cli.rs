@@ -374,3 +374,27 @@ fn undefined_ratios_and_pressures_are_said_and_left_empty() {
     assert!(!table.contains("inf") && !table.contains("NaN"), "{table}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Issue 16: `check` printed raw 16-digit JSON without units; now a table with units,
+/// the JSON (with its units named) behind `--json`.
+#[test]
+fn check_prints_units_and_json_on_request() {
+    let o = capsim().arg("check").output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("normal load on the wall") && text.contains(" N\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("Hz") && !text.contains("0.0030527711728558365"),
+        "{text}"
+    );
+    let o = capsim().args(["check", "--json"]).output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let json = &text[text.find('{').unwrap()..];
+    let v: serde_json::Value = serde_json::from_str(json).unwrap();
+    assert!(v["units"].as_str().unwrap().starts_with("SI"));
+    assert!(v["derived"]["normal_load"].as_f64().unwrap() > 0.0);
+}
