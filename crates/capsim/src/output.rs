@@ -171,6 +171,54 @@ pub fn samples_csv(samples: &[Sample]) -> String {
     s
 }
 
+/// `capsim check`'s derived quantities as lines of "name: value unit" (SI units, four
+/// significant digits; "not used by this fluid model" where the model has none).
+pub fn derived_text(d: &capsule::case::Derived) -> String {
+    let num = |v: f64| -> String {
+        if !v.is_finite() {
+            return "not used by this fluid model".into();
+        }
+        if v == 0.0 {
+            return "0".into();
+        }
+        let e = v.abs().log10().floor() as i32;
+        if (-3..5).contains(&e) {
+            let decimals = (3 - e).max(0) as usize;
+            format!("{v:.decimals$}")
+        } else {
+            format!("{v:.3e}")
+        }
+    };
+    let rows: [(&str, f64, &str); 17] = [
+        ("shell mass", d.shell_mass, "kg"),
+        ("magnet mass", d.magnet_mass, "kg"),
+        ("capsule volume", d.capsule_volume, "m^3"),
+        ("submerged volume", d.submerged_volume, "m^3"),
+        ("liquid depth", d.liquid_depth, "m"),
+        ("buoyancy", d.buoyancy, "N"),
+        ("normal load on the wall", d.normal_load, "N"),
+        ("Coulomb limit mu_s N", d.friction_limit, "N"),
+        ("drive amplitude", d.drive_amplitude, "N"),
+        ("magnetisation", d.magnetisation, "A/m"),
+        ("mean pull (duty x amplitude)", d.mean_pull, "N"),
+        ("added mass", d.added_mass, "kg"),
+        ("linear drag", d.linear_drag, "N s/m"),
+        ("shear coefficient c_s", d.shear_coefficient, "m"),
+        ("blockage coefficient c_b", d.blockage_coefficient, "m"),
+        ("added-mass coefficient", d.added_mass_coefficient, ""),
+        ("magnet natural frequency", d.magnet_natural_frequency, "Hz"),
+    ];
+    let mut out = String::new();
+    for (name, v, unit) in rows.iter() {
+        let text = num(*v);
+        let unit = if v.is_finite() { *unit } else { "" };
+        out.push_str(format!("  {name:<30} {text} {unit}").trim_end());
+        out.push('\n');
+    }
+    out.push_str(&format!("  {:<30} {}\n", "drive source", d.drive_source));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -236,52 +284,4 @@ mod tests {
         assert_eq!(cells[11], "");
         assert_eq!(cells[13], "");
     }
-}
-
-/// `capsim check`'s derived quantities as lines of "name: value unit" (SI units, four
-/// significant digits; "not used by this fluid model" where the model has none).
-pub fn derived_text(d: &capsule::case::Derived) -> String {
-    let num = |v: f64| -> String {
-        if !v.is_finite() {
-            return "not used by this fluid model".into();
-        }
-        if v == 0.0 {
-            return "0".into();
-        }
-        let e = v.abs().log10().floor() as i32;
-        if (-3..5).contains(&e) {
-            let decimals = (3 - e).max(0) as usize;
-            format!("{v:.decimals$}")
-        } else {
-            format!("{v:.3e}")
-        }
-    };
-    let rows: [(&str, f64, &str); 17] = [
-        ("shell mass", d.shell_mass, "kg"),
-        ("magnet mass", d.magnet_mass, "kg"),
-        ("capsule volume", d.capsule_volume, "m^3"),
-        ("submerged volume", d.submerged_volume, "m^3"),
-        ("liquid depth", d.liquid_depth, "m"),
-        ("buoyancy", d.buoyancy, "N"),
-        ("normal load on the wall", d.normal_load, "N"),
-        ("Coulomb limit mu_s N", d.friction_limit, "N"),
-        ("drive amplitude", d.drive_amplitude, "N"),
-        ("magnetisation", d.magnetisation, "A/m"),
-        ("mean pull (duty x amplitude)", d.mean_pull, "N"),
-        ("added mass", d.added_mass, "kg"),
-        ("linear drag", d.linear_drag, "N s/m"),
-        ("shear coefficient c_s", d.shear_coefficient, "m"),
-        ("blockage coefficient c_b", d.blockage_coefficient, "m"),
-        ("added-mass coefficient", d.added_mass_coefficient, ""),
-        ("magnet natural frequency", d.magnet_natural_frequency, "Hz"),
-    ];
-    let mut out = String::new();
-    for (name, v, unit) in rows.iter() {
-        let text = num(*v);
-        let unit = if v.is_finite() { *unit } else { "" };
-        out.push_str(format!("  {name:<30} {text} {unit}").trim_end());
-        out.push('\n');
-    }
-    out.push_str(&format!("  {:<30} {}\n", "drive source", d.drive_source));
-    out
 }
