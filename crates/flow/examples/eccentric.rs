@@ -1,4 +1,5 @@
-//! Eccentric rod in a closed tube against the closed form:
+//! Eccentric rod in a closed tube against the closed form (with `RESOLVED=S` [m], a rod
+//! whose gap is below S is placed at S and the lubrication film adds the rest):
 //! `cargo run --release -p flow --example eccentric H [GAP...]` (metres; the capsule's
 //! rod a = 5.5 mm in the 12 mm tube).
 use flow::cases::eccentric_rod::{eccentric_rod_on_grid, EccentricAnnulus};
