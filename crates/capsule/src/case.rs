@@ -638,10 +638,10 @@ impl Case {
         check(
             "capsule.magnet_density",
             c.magnet_density,
-            0.0,
+            1000.0,
             30000.0,
-            true,
-            "kg/m^3",
+            false,
+            "kg/m^3 (magnet materials: ferrites ~5000, NdFeB ~7500)",
         )?;
         let shape = self.shape()?;
         if shape.cylinder_length < 1e-3 {
@@ -663,7 +663,7 @@ impl Case {
                 0.0,
                 2.0 * c.radius,
                 true,
-                "m (and inside the capsule)",
+                "m (at most the capsule's diameter, 2 capsule.radius, and inside the capsule)",
             )?;
         }
         check(

@@ -14,6 +14,11 @@ use crate::friction::Slide;
 use crate::integrator::{dp45_step, error_norm, locate_event};
 use crate::wall::{ContactState, WallContact};
 
+/// Most integrator steps a run may take (the baseline takes ~3e4 per simulated second).
+pub const MAX_STEPS: f64 = 2e8;
+/// Steps after which the projected total is checked against [`MAX_STEPS`].
+const PROJECTION_START: usize = 100_000;
+
 /// Integration and output settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunConfig {
@@ -468,6 +473,22 @@ pub fn run_with(
             }
         }
         out.steps += 1;
+        // A case so stiff that its steps cannot finish (a magnet of almost no mass, say)
+        // would run for ever: stop once the steps so far project past the limit.
+        if out.steps >= PROJECTION_START && t > 0.0 {
+            let projected = out.steps as f64 * t_end / t;
+            if projected > MAX_STEPS {
+                return Err(SimError::Diverged {
+                    t,
+                    reason: format!(
+                        "too stiff to integrate: {} steps reached only this time, ~{projected:.1e} steps to the end (at most {MAX_STEPS:.0e}); check the masses, stiffnesses and time.rtol",
+                        out.steps
+                    ),
+                    x: s[ix::XS],
+                    v: s[ix::VS],
+                });
+            }
+        }
         h = (accepted_h.max(hstep) * (0.9 * en.max(1e-10).powf(-0.2)).min(5.0)).min(cfg.max_step);
 
         // Peaks and bookkeeping at accepted points.
