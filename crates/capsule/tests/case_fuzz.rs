@@ -137,7 +137,10 @@ fn case_text() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    // 300 cases unless PROPTEST_CASES says otherwise
+    #![proptest_config(ProptestConfig::with_cases(
+        std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(300)
+    ))]
     #[test]
     fn random_case_files_never_panic(text in case_text()) {
         match Case::from_toml(&text) {
