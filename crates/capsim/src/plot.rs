@@ -181,14 +181,35 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
                 let style = ShapeStyle::from(&c).stroke_width(width);
                 // a one-point series (a reference value) is always a marker
                 let anno = if panel.markers || s.points.len() == 1 {
-                    chart
-                        .draw_series(PointSeries::of_element(
-                            s.points.iter().copied(),
-                            4,
-                            style.filled(),
-                            &|p, sz, st| EmptyElement::at(p) + Circle::new((0, 0), sz, st),
-                        ))
-                        .map_err(|e| anyhow!("plot: {e}"))?;
+                    // a shape per series, so that coinciding points stay visible
+                    let pts = || s.points.iter().copied();
+                    let st = style.filled();
+                    let drawn = match i % 4 {
+                        0 => chart
+                            .draw_series(PointSeries::of_element(pts(), 4, st, &|p, sz, st| {
+                                EmptyElement::at(p) + Circle::new((0, 0), sz, st)
+                            }))
+                            .map(|_| ()),
+                        1 => chart
+                            .draw_series(PointSeries::of_element(pts(), 6, st, &|p, sz, st| {
+                                EmptyElement::at(p) + TriangleMarker::new((0, 0), sz, st)
+                            }))
+                            .map(|_| ()),
+                        2 => chart
+                            .draw_series(PointSeries::of_element(pts(), 4, st, &|p, sz, st| {
+                                EmptyElement::at(p) + Rectangle::new([(-sz, -sz), (sz, sz)], st)
+                            }))
+                            .map(|_| ()),
+                        _ => chart
+                            .draw_series(PointSeries::of_element(
+                                pts(),
+                                5,
+                                style.stroke_width(2),
+                                &|p, sz, st| EmptyElement::at(p) + Cross::new((0, 0), sz, st),
+                            ))
+                            .map(|_| ()),
+                    };
+                    drawn.map_err(|e| anyhow!("plot: {e}"))?;
                     chart
                         .draw_series(LineSeries::new(s.points.iter().copied(), c.mix(0.5)))
                         .map_err(|e| anyhow!("plot: {e}"))?
