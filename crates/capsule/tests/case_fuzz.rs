@@ -165,7 +165,9 @@ fn a_case_too_stiff_to_finish_stops_with_a_clear_error() {
         ])
         .unwrap();
     let t = std::time::Instant::now();
-    let e = c.simulate(&mut |_| {}).err().expect("refused");
+    let Err(e) = c.simulate(&mut |_| {}) else {
+        panic!("a picogram magnet ran to the end");
+    };
     assert!(e.to_string().contains("too stiff"), "{e}");
     assert!(t.elapsed().as_secs_f64() < 30.0);
 }
