@@ -43,7 +43,7 @@ pub struct CheckpointFile {
 }
 
 /// The version [`CheckpointFile`]s are written with.
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 impl CheckpointFile {
     /// Reads a checkpoint file.

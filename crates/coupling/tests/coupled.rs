@@ -227,3 +227,40 @@ fn a_rigidly_accelerated_capsule_feels_rho_v_a_on_its_surface_and_in_the_box() {
         );
     }
 }
+
+/// Issue 13: the capsule towed through the half-filled tube with the pool's open ends
+/// (liquid entering and leaving at -U): the liquid volume in the domain changes, by
+/// exactly what crossed the ends (the VOF's boundary-inflow count), to round-off and the
+/// projection's tolerance.
+#[test]
+fn the_towed_capsules_liquid_volume_balances_with_the_pool_ends() {
+    let p = problem(5.5e-3, 0.3);
+    let s = settings(2e-3, 2e-3, 0.06);
+    let mut f = CfdFluid::new(p, s).unwrap();
+    let vof = |f: &CfdFluid| f.solver().two_phase.as_ref().unwrap().vof.clone();
+    let v0 = vof(&f).volume();
+    let dt = s.coupling_interval;
+    let u = 0.02;
+    for k in 0..40 {
+        f.advance(&ShellMotion {
+            t0: k as f64 * dt,
+            t1: (k + 1) as f64 * dt,
+            x: u * (k + 1) as f64 * dt,
+            u,
+            a: if k == 0 { u / dt } else { 0.0 },
+        })
+        .unwrap();
+    }
+    let v = vof(&f);
+    let change = v.volume() - v0;
+    assert!(
+        v.boundary_inflow.abs() > 1e-12 * v0,
+        "nothing crossed the ends: {}",
+        v.boundary_inflow
+    );
+    assert!(
+        (change - v.boundary_inflow).abs() <= 1e-9 * v0,
+        "volume change {change:e} against inflow {:e} (V0 {v0:e})",
+        v.boundary_inflow
+    );
+}

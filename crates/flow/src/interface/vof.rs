@@ -35,6 +35,10 @@ pub struct Vof {
     /// fraction of the whole cell; left out of [`Vof::volume`]. Empty without bodies.
     pub solid_part: Vec<f64>,
     pub(crate) steps: usize,
+    /// Liquid volume that has entered through the domain's sides since the start
+    /// \[m^3 in 3-D, m^2 in 2-D\] (negative: left): with it the liquid volume balances,
+    /// V(t) - V(0) = inflow, also with open (inflow, outflow, pool) sides.
+    pub boundary_inflow: f64,
 }
 
 impl Vof {
@@ -47,6 +51,7 @@ impl Vof {
             contact_angle: [std::f64::consts::FRAC_PI_2; 6],
             solid_part: Vec::new(),
             steps: 0,
+            boundary_inflow: 0.0,
         }
     }
 
@@ -310,6 +315,8 @@ impl Vof {
                 }
             };
             let mut new = c0.clone();
+            // (through the two ends of the axis: along a periodic one the same face)
+            let mut through_sides = 0.0;
             for k in 0..n[2] {
                 for j in 0..n[1] {
                     for i in 0..n[0] {
@@ -320,9 +327,21 @@ impl Vof {
                         let (fhi, uhi) = flux(hi);
                         let cidx = g.c(i, j, k);
                         new[cidx] = c0[cidx] - (fhi - flo) + cc[cidx] * (uhi - ulo) * dt / g.h;
+                        if lo[a] == 0 {
+                            through_sides += flo;
+                        }
+                        if hi[a] == n[a] {
+                            through_sides -= fhi;
+                        }
                     }
                 }
             }
+            let cell = if dims == 2 {
+                g.h * g.h
+            } else {
+                g.h * g.h * g.h
+            };
+            self.boundary_inflow += through_sides * cell;
             self.c = new;
         }
         self.steps += 1;

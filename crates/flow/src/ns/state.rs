@@ -30,6 +30,8 @@ pub struct FlowState {
     pub solid_part: Vec<f64>,
     /// VOF steps taken (sets the order of the directional sweeps).
     pub vof_steps: usize,
+    /// Liquid volume in through the sides so far (see `Vof::boundary_inflow`).
+    pub vof_inflow: f64,
     /// Domain sides.
     pub bc: [Bc; 6],
     /// Body force per unit mass \[m/s^2\].
@@ -55,6 +57,10 @@ impl Solver {
                 .as_ref()
                 .map_or(Vec::new(), |tp| tp.vof.solid_part.clone()),
             vof_steps: self.two_phase.as_ref().map_or(0, |tp| tp.vof.steps),
+            vof_inflow: self
+                .two_phase
+                .as_ref()
+                .map_or(0.0, |tp| tp.vof.boundary_inflow),
             bc: self.bc,
             body: self.body,
             body_velocities: self.embedded.as_ref().map_or(Vec::new(), |e| {
@@ -96,6 +102,7 @@ impl Solver {
                 tp.vof.c.clone_from(c);
                 tp.vof.solid_part.clone_from(&st.solid_part);
                 tp.vof.steps = st.vof_steps;
+                tp.vof.boundary_inflow = st.vof_inflow;
                 tp.vof.bc = st.bc;
             }
             (None, None) => {}
