@@ -180,7 +180,8 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
                 let width = if s.points.len() > 300 { 1 } else { 2 };
                 let style = ShapeStyle::from(&c).stroke_width(width);
                 // a one-point series (a reference value) is always a marker
-                let anno = if panel.markers || s.points.len() == 1 {
+                let marked = panel.markers || s.points.len() == 1;
+                let anno = if marked {
                     // a shape per series, so that coinciding points stay visible
                     let pts = || s.points.iter().copied();
                     let st = style.filled();
@@ -218,9 +219,31 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
                         .draw_series(LineSeries::new(s.points.iter().copied(), style))
                         .map_err(|e| anyhow!("plot: {e}"))?
                 };
-                anno.label(s.label.clone()).legend(move |(x, y)| {
+                let anno = anno.label(s.label.clone());
+                // the legend shows a marked series' shape on its line
+                let line = move |x: i32, y: i32| {
                     PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                });
+                };
+                let fill = c.filled();
+                match (marked, i % 4) {
+                    (false, _) => anno.legend(move |(x, y)| line(x, y)),
+                    (true, 0) => anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y)) + line(0, 0) + Circle::new((9, 0), 4, fill)
+                    }),
+                    (true, 1) => anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y)) + line(0, 0) + TriangleMarker::new((9, 0), 6, fill)
+                    }),
+                    (true, 2) => anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + line(0, 0)
+                            + Rectangle::new([(5, -4), (13, 4)], fill)
+                    }),
+                    (true, _) => anno.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + line(0, 0)
+                            + Cross::new((9, 0), 5, c.stroke_width(2))
+                    }),
+                };
             }
             if panel.series.iter().any(|s| !s.label.is_empty()) {
                 chart
