@@ -281,8 +281,16 @@ fn axis_unit(key: &str) -> &'static str {
     }
 }
 
+/// Most cases a sweep may have on the reduced model (~0.1 s each).
+pub const MAX_CASES: usize = 10_000;
+/// Most cases a sweep may have on the CFD (minutes each).
+pub const MAX_CFD_CASES: usize = 200;
+
 /// Runs a sweep definition, its base case changed by `sets` (`--set`: a key may not
 /// also be an axis of the sweep); returns the points.
+///
+/// Refused before anything runs when the product has more than [`MAX_CASES`] cases
+/// ([`MAX_CFD_CASES`] on the CFD).
 pub fn run_sweep(
     sf: &SweepFile,
     dir: &Path,
@@ -303,6 +311,26 @@ pub fn run_sweep(
     }
     if !sets.is_empty() {
         base = base.with_values(sets).context("in the --set values")?;
+    }
+    // the size first: a product of long axes would exhaust the memory before running
+    let sizes: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
+    let total = axes
+        .iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()));
+    let cfd = base.fluid.model == capsule::case::FluidKind::Cfd;
+    let limit = if cfd { MAX_CFD_CASES } else { MAX_CASES };
+    if total.is_none_or(|n| n > limit) {
+        bail!(
+            "sweep `{}`: {} = {} cases; at most {limit}{} (split the sweep or use fewer values)",
+            sf.name,
+            sizes.join(" x "),
+            total.map_or("more than 1.8e19".to_string(), |n| format!("{n}")),
+            if cfd {
+                " with fluid.model = \"cfd\" (minutes per case)"
+            } else {
+                ""
+            }
+        );
     }
     // Cartesian product, last axis fastest.
     let mut coords = vec![vec![]];
@@ -654,6 +682,48 @@ mod tests {
             assert_eq!(total, n, "{name}");
             base_case(&sf, Path::new(".")).unwrap();
         }
+    }
+
+    /// Issue 16: four axes of 100 values aborted on memory after 26 s; the size is now
+    /// checked first, and the error gives the product (on the CFD the limit is lower).
+    #[test]
+    fn a_sweep_too_large_is_refused_before_it_runs() {
+        let axis = |key: &str, n: usize, lo: f64, step: f64| {
+            let v: Vec<String> = (0..n)
+                .map(|i| format!("{}", lo + step * i as f64))
+                .collect();
+            format!("[[axis]]\nkey = \"{key}\"\nvalues = [{}]\n", v.join(", "))
+        };
+        let text = format!(
+            "name = \"big\"\n{}{}{}{}",
+            axis("drive.frequency", 100, 10.0, 0.4),
+            axis("drive.duty", 100, 0.2, 0.006),
+            axis("fluid.viscosity", 100, 0.1, 0.004),
+            axis("spring.stiffness", 100, 50.0, 1.0)
+        );
+        let sf = parse(&text, "big").unwrap();
+        let out = std::env::temp_dir().join(format!("capsim-big-{}", std::process::id()));
+        let t = std::time::Instant::now();
+        let Err(e) = run_sweep(&sf, Path::new("."), &out, &[]) else {
+            panic!("a sweep of 1e8 cases ran");
+        };
+        let e = e.to_string();
+        assert!(e.contains("100 x 100 x 100 x 100 = 100000000 cases"), "{e}");
+        assert!(t.elapsed().as_secs_f64() < 5.0);
+        assert!(!out.join("big").exists());
+        // 300 cases are fine on the reduced model, too many on the CFD
+        let text = format!(
+            "name = \"mid\"\n{}{}",
+            axis("drive.frequency", 30, 10.0, 1.0),
+            axis("drive.duty", 10, 0.2, 0.05)
+        );
+        let sf = parse(&text, "mid").unwrap();
+        let cfd = [("fluid.model".to_string(), toml::Value::String("cfd".into()))];
+        let Err(e) = run_sweep(&sf, Path::new("."), &out, &cfd) else {
+            panic!("300 CFD cases ran");
+        };
+        let e = e.to_string();
+        assert!(e.contains("30 x 10 = 300 cases; at most 200"), "{e}");
     }
 
     #[test]
