@@ -117,20 +117,6 @@ pub fn tmp_path(path: &Path) -> PathBuf {
 /// CSV header of the time series (units in brackets).
 pub const CSV_HEADER: &str = "t[s],x_shell[m],v_shell[m/s],x_magnet[m],v_magnet[m/s],f_magnetic[N],f_impact[N],f_spring[N],f_friction[N],f_fluid[N],stuck,p_surface_max[Pa],p_contact[Pa],p_surface_mean[Pa]";
 
-/// A surface-pressure cell: empty where the fluid model defines none (no fluid, no
-/// wetted surface), never `NaN`.
-struct Defined(f64);
-
-impl std::fmt::Display for Defined {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.0.is_finite() {
-            write!(f, "{:.6e}", self.0)
-        } else {
-            Ok(())
-        }
-    }
-}
-
 /// A number for a CSV cell in exponent form with `digits` decimals, or an empty cell
 /// where it is not defined (NaN, or infinite: the pull over a Coulomb limit of zero).
 pub(crate) fn defined_cell(x: f64, digits: usize) -> String {
@@ -163,9 +149,9 @@ pub fn samples_csv(samples: &[Sample]) -> String {
             r.f_friction,
             r.f_fluid,
             u8::from(r.stuck),
-            Defined(r.p_surface_max),
+            defined_cell(r.p_surface_max, 6),
             r.p_contact,
-            Defined(r.p_surface_mean)
+            defined_cell(r.p_surface_mean, 6)
         );
     }
     s

@@ -82,12 +82,13 @@ fn run(
     // 5 mm beyond the capsule's ends, 2.5 mm beside it, 12 mm inside the lumen
     let lo = [c[0] - half_len - 5e-3, c[1] - 8e-3, 0.0];
     let hi = [c[0] + half_len + 5e-3, c[1] + 8e-3, 8e-3];
-    let surface = |f: &CfdFluid| -> (f64, f64, f64) {
+    // (surface force, box surface term S, box momentum M, box mass m)
+    let surface = |f: &CfdFluid| -> (f64, f64, f64, f64) {
         let s = f.solver();
         let fs = s.body_forces([0.0; 3])[CAPSULE.0].total()[0];
         let fb = s.control_volume_force(lo, hi)[0];
-        let (_, m) = s.box_contents(lo, hi);
-        (fs, fb, m[0])
+        let (mass, m) = s.box_contents(lo, hi);
+        (fs, fb, m[0], mass)
     };
     let mut prev = surface(&f);
     let mut series = Vec::with_capacity(steps);
@@ -103,9 +104,8 @@ fn run(
         })
         .map_err(|e| e.to_string())?;
         let now = surface(&f);
-        let (mass, _) = f.solver().box_contents(lo, hi);
         let body = f.solver().body[0];
-        let f_box = 0.5 * (prev.1 + now.1) + mass * body - (now.2 - prev.2) / dt;
+        let f_box = 0.5 * (prev.1 + now.1) + now.3 * body - (now.2 - prev.2) / dt;
         series.push((0.5 * (t0 + t1), 0.5 * (prev.0 + now.0), f_box));
         prev = now;
     }

@@ -116,11 +116,7 @@ pub struct CfdFluid {
 
 /// mu (c(film) - c(clearance)) [N s/m]: the sub-grid film's drag per unit velocity.
 pub fn film_drag(p: &TubeProblem, s: &CfdSettings) -> f64 {
-    let shape = capsule::geometry::CapsuleShape {
-        radius: p.capsule_radius,
-        end_semi_axis: p.end_semi_axis,
-        cylinder_length: p.cylinder_length,
-    };
+    let shape = p.shape();
     let c = |h: f64| capsule::reduced_fluid::film_coefficient(&shape, p.lumen_radius, p.depth, h);
     p.liquid.mu * (c(s.film) - c(s.clearance)).max(0.0)
 }

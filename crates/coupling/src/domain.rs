@@ -64,6 +64,15 @@ impl TubeProblem {
             gravity: 9.81,
         }
     }
+
+    /// The capsule's shape, for its volume and the film integrals.
+    pub fn shape(&self) -> capsule::geometry::CapsuleShape {
+        capsule::geometry::CapsuleShape {
+            radius: self.capsule_radius,
+            end_semi_axis: self.end_semi_axis,
+            cylinder_length: self.cylinder_length,
+        }
+    }
 }
 
 /// Grid and coupling settings, SI units.

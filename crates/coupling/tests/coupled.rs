@@ -22,8 +22,7 @@ fn settings(cell: f64, clearance: f64, length: f64) -> CfdSettings {
 
 /// Volume of the capsule: cylinder plus two semi-ellipsoidal caps.
 fn capsule_volume(p: &TubeProblem) -> f64 {
-    let r = p.capsule_radius;
-    std::f64::consts::PI * r * r * (p.cylinder_length + 4.0 / 3.0 * p.end_semi_axis)
+    p.shape().volume()
 }
 
 #[test]

@@ -90,8 +90,7 @@ fn full_tube(cell: f64) -> (TubeProblem, CfdSettings) {
 /// The capsule at rest in a full closed tube: Archimedes and the added mass.
 pub(super) fn capsule_added_mass_section(s: &mut Report, quick: bool) -> Result<()> {
     let (p0, _) = full_tube(1e-3);
-    let r = p0.capsule_radius;
-    let volume = std::f64::consts::PI * r * r * (p0.cylinder_length + 4.0 / 3.0 * p0.end_semi_axis);
+    let volume = p0.shape().volume();
     let archimedes = p0.liquid.rho * p0.gravity * volume;
     let rho_v = p0.liquid.rho * volume;
     let _ = writeln!(
@@ -227,9 +226,7 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
          | cell [mm] | largest surface force [N] (half domain) | largest difference / largest force | rigid: surface / rho V A - 1 | rigid: box / rho V A - 1 | time |\n|---|---|---|---|---|---|"
     );
     let p = TubeProblem::baseline(0.05, 0.3);
-    let r = p.capsule_radius;
-    let half_v =
-        0.5 * std::f64::consts::PI * r * r * (p.cylinder_length + 4.0 / 3.0 * p.end_semi_axis);
+    let half_v = 0.5 * p.shape().volume();
     let cells: &[f64] = if quick { &[2e-3] } else { &[2e-3, 1e-3] };
     let mut at_capsule = f64::NAN;
     for &h in cells {

@@ -491,6 +491,12 @@ impl Solver {
         interpolate(&g, &self.p, [g.nx, g.ny, g.nz], [0.5; 3], x)
     }
 
+    /// The grid line along axis a nearest to the coordinate x (a box side snapped to
+    /// the grid).
+    fn grid_line(&self, x: f64, a: usize) -> isize {
+        ((x - self.grid.origin[a]) / self.grid.h).round() as isize
+    }
+
     /// Mass \[kg\] and momentum \[kg m/s\] of the fluid in the box [lo, hi] (snapped to
     /// grid lines as in [`Solver::control_volume_force`]): the sums over its cells of
     /// rho V_f and rho V_f u, V_f the cell's fluid volume (its open fraction next to
@@ -507,7 +513,7 @@ impl Solver {
             if a >= dims {
                 return 0..1;
             }
-            let snap = |x: f64| ((x - g.origin[a]) / h).round().clamp(0.0, n[a] as f64) as usize;
+            let snap = |x: f64| self.grid_line(x, a).clamp(0, n[a] as isize) as usize;
             snap(lo[a])..snap(hi[a])
         };
         let vol = if dims == 2 { h * h } else { h * h * h };
@@ -557,9 +563,8 @@ impl Solver {
         let dims = if g.is_2d() { 2 } else { 3 };
         let h = g.h;
         let (rho, mu) = (self.fluid.rho, self.fluid.mu);
-        let snap = |x: f64, a: usize| ((x - g.origin[a]) / h).round() as isize;
-        let ilo: Vec<isize> = (0..dims).map(|a| snap(lo[a], a)).collect();
-        let ihi: Vec<isize> = (0..dims).map(|a| snap(hi[a], a)).collect();
+        let ilo: Vec<isize> = (0..dims).map(|a| self.grid_line(lo[a], a)).collect();
+        let ihi: Vec<isize> = (0..dims).map(|a| self.grid_line(hi[a], a)).collect();
         let area = if dims == 2 { h } else { h * h };
         let n = [g.nx, g.ny, g.nz];
         // Stokes flow carries no momentum flux.
