@@ -35,6 +35,7 @@
 
 use crate::grid::FaceFields;
 use crate::interface::tension::{self, Curvature};
+use crate::ns::padded::Padded;
 use crate::ns::{edge_viscosity, FlowError, Solver};
 use crate::solve::krylov::{self, Jacobi};
 use rayon::prelude::*;
@@ -52,92 +53,6 @@ pub(crate) fn koren(quu: f64, qu: f64, qd: f64) -> f64 {
         .min((d1 + 2.0 * d2).abs() / 3.0)
         .min(2.0 * d2.abs());
     qu + 0.5 * m * d1.signum()
-}
-
-/// A face or cell field copied with two ghost layers in each direction of the grid
-/// (none across a 2-D grid), so that the stencils index it without branching.
-pub(crate) struct Padded {
-    data: Vec<f64>,
-    size: [usize; 3],
-    ghost: [isize; 3],
-}
-
-impl Padded {
-    const G: isize = 2;
-
-    /// Pads a field of `extent` values per axis, taking every value (inside or
-    /// ghost) from `fetch` (the reference for [`Padded::from_field`]).
-    #[cfg(test)]
-    fn new(extent: [usize; 3], two_d: bool, fetch: impl Fn([isize; 3]) -> f64) -> Self {
-        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
-        let size = [
-            extent[0] + 2 * ghost[0] as usize,
-            extent[1] + 2 * ghost[1] as usize,
-            extent[2] + 2 * ghost[2] as usize,
-        ];
-        let mut data = Vec::with_capacity(size[0] * size[1] * size[2]);
-        for k in 0..size[2] {
-            for j in 0..size[1] {
-                for i in 0..size[0] {
-                    data.push(fetch([
-                        i as isize - ghost[0],
-                        j as isize - ghost[1],
-                        k as isize - ghost[2],
-                    ]));
-                }
-            }
-        }
-        Self { data, size, ghost }
-    }
-
-    /// As [`Padded::new`] for a stored field `values` laid out over `extent` (i
-    /// fastest) whose entries with every index inside `0..direct[b]` are what `fetch`
-    /// returns there: those are copied row by row, `fetch` gives the rest (ghosts, and
-    /// the wrapped last face along a periodic normal). The same values, far cheaper:
-    /// the implicit viscous solve pads three components per operator application.
-    fn from_field(
-        extent: [usize; 3],
-        two_d: bool,
-        values: &[f64],
-        direct: [usize; 3],
-        fetch: impl Fn([isize; 3]) -> f64,
-    ) -> Self {
-        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
-        let size = [
-            extent[0] + 2 * ghost[0] as usize,
-            extent[1] + 2 * ghost[1] as usize,
-            extent[2] + 2 * ghost[2] as usize,
-        ];
-        let g0 = ghost[0] as usize;
-        let mut data = Vec::with_capacity(size[0] * size[1] * size[2]);
-        for k in 0..size[2] {
-            let kk = k as isize - ghost[2];
-            for j in 0..size[1] {
-                let jj = j as isize - ghost[1];
-                let inside =
-                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
-                if !inside {
-                    data.extend((0..size[0]).map(|i| fetch([i as isize - ghost[0], jj, kk])));
-                    continue;
-                }
-                let row = extent[0] * (jj as usize + extent[1] * kk as usize);
-                data.extend((0..g0).map(|i| fetch([i as isize - ghost[0], jj, kk])));
-                data.extend_from_slice(&values[row..row + direct[0]]);
-                data.extend(
-                    (g0 + direct[0]..size[0]).map(|i| fetch([i as isize - ghost[0], jj, kk])),
-                );
-            }
-        }
-        Self { data, size, ghost }
-    }
-
-    #[inline]
-    fn at(&self, idx: [isize; 3]) -> f64 {
-        let i = (idx[0] + self.ghost[0]) as usize;
-        let j = (idx[1] + self.ghost[1]) as usize;
-        let k = (idx[2] + self.ghost[2]) as usize;
-        self.data[i + self.size[0] * (j + self.size[1] * k)]
-    }
 }
 
 /// Per-step material fields shared by the two stages.
@@ -681,8 +596,9 @@ impl Solver {
 
 #[cfg(test)]
 mod tests {
-    use super::{koren, Padded};
+    use super::koren;
     use crate::grid::bc::Bc;
+    use crate::ns::padded::Padded;
     use crate::{FaceFields, Fluid, Grid, Solver};
 
     /// The row-copy padding gives the bits of the per-value one, ghosts included,
