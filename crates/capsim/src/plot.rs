@@ -74,8 +74,32 @@ fn bounds(panels: &[Panel]) -> Vec<((f64, f64), (f64, f64))> {
 /// box (45 % of the width, as many 7 % rows of the height as there are labels, plus a
 /// margin) is counted, ties go to upper left, upper right, lower right, lower left.
 fn legend_corner(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    legend_place(panel, (x0, x1), (y0, y1)).0
+}
+
+/// The legend's box height as a fraction of the plot (a row per label).
+fn legend_height(panel: &Panel) -> f64 {
     let labels = panel.series.iter().filter(|s| !s.label.is_empty()).count() as f64;
-    let (bw, bh) = (0.45, (0.07 * labels + 0.05).min(0.9));
+    (0.07 * labels + 0.05).min(0.9)
+}
+
+/// The top of a panel's y range raised, where its legend would cover data in every
+/// corner (spiky series), so that the legend's band above the data is empty.
+fn headroom(panel: &Panel, x: (f64, f64), (y0, y1): (f64, f64)) -> f64 {
+    let labelled = panel.series.iter().any(|s| !s.label.is_empty());
+    if !labelled || legend_place(panel, x, (y0, y1)).1 == 0 {
+        return y1;
+    }
+    y0 + (y1 - y0) / (1.0 - legend_height(panel) - 0.02)
+}
+
+/// The corner that hides the fewest points, and how many it hides.
+fn legend_place(
+    panel: &Panel,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> (SeriesLabelPosition, usize) {
+    let (bw, bh) = (0.45, legend_height(panel));
     let corners = [
         (SeriesLabelPosition::UpperLeft, 0.0, 1.0 - bh),
         (SeriesLabelPosition::UpperRight, 1.0 - bw, 1.0 - bh),
@@ -98,7 +122,7 @@ fn legend_corner(panel: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> S
             best = (hidden, pos);
         }
     }
-    best.1
+    (best.1, best.0)
 }
 
 /// The panels' bounds, their y ranges made one (small multiples compared by eye) when
@@ -150,11 +174,18 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
             RGBColor(220, 130, 0),
             RGBColor(0, 150, 160),
         ];
+        let single = panels.len() == 1;
         for ((panel, area), ((x0, x1), (y0, y1))) in panels
             .iter()
             .zip(areas.iter())
             .zip(figure_bounds(panels, shared_y))
         {
+            // (small multiples keep their shared scale)
+            let y1 = if single {
+                headroom(panel, (x0, x1), (y0, y1))
+            } else {
+                y1
+            };
             let mut chart = ChartBuilder::on(area)
                 .caption(
                     &panel.title,
@@ -277,6 +308,36 @@ mod tests {
             }],
             markers: false,
         }
+    }
+
+    /// Issue 16: scenario 3's spiky surface-pressure curves filled every corner, so the
+    /// legend covered data; a single panel gets headroom above the data for it.
+    #[test]
+    fn a_legend_that_would_cover_data_everywhere_gets_headroom() {
+        let spiky: Vec<f64> = (0..400)
+            .map(|i| {
+                if i % 20 == 0 {
+                    9.0
+                } else {
+                    1.0 + (i % 7) as f64 * 0.1
+                }
+            })
+            .collect();
+        let mut p = panel("spikes", &spiky);
+        p.series[0].label = "L_a = 5.5 mm".into();
+        let b = bounds(std::slice::from_ref(&p))[0];
+        assert!(
+            legend_place(&p, b.0, b.1).1 > 0,
+            "the test needs a crowded panel"
+        );
+        let y1 = headroom(&p, b.0, b.1);
+        assert!(y1 > b.1 .1);
+        assert_eq!(legend_place(&p, b.0, (b.1 .0, y1)).1, 0);
+        // a panel with a free corner keeps its range
+        let mut calm = panel("calm", &[0.0, 1.0, 2.0]);
+        calm.series[0].label = "x".into();
+        let c = bounds(std::slice::from_ref(&calm))[0];
+        assert_eq!(headroom(&calm, c.0, c.1), c.1 .1);
     }
 
     #[test]
