@@ -314,11 +314,19 @@ impl Embedded {
     }
 }
 
-/// Gaussian elimination with partial pivoting on a small dense system (None if
-/// singular to 1e-12 of its largest entry).
-pub(crate) fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
-    let n = r.len();
-    let scale = m.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+/// Gaussian elimination with partial pivoting on the leading n x n block of a small
+/// dense system held in fixed arrays (no allocation: the body loads solve one per
+/// surface piece). None if singular to 1e-12 of its largest entry.
+pub(crate) fn solve_dense<const N: usize>(
+    mut m: [[f64; N]; N],
+    mut r: [f64; N],
+    n: usize,
+) -> Option<[f64; N]> {
+    assert!(n <= N, "system of {n} unknowns in a {N} x {N} block");
+    let scale = m[..n]
+        .iter()
+        .flat_map(|row| &row[..n])
+        .fold(0.0f64, |a, v| a.max(v.abs()));
     for c in 0..n {
         let p = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
         if m[p][c].abs() <= 1e-12 * scale {
@@ -326,16 +334,16 @@ pub(crate) fn solve_dense(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f
         }
         m.swap(c, p);
         r.swap(c, p);
-        let pivot = m[c].clone();
+        let pivot = m[c];
         for i in c + 1..n {
             let f = m[i][c] / pivot[c];
-            for (mij, pj) in m[i].iter_mut().zip(&pivot).skip(c) {
+            for (mij, pj) in m[i][..n].iter_mut().zip(&pivot[..n]).skip(c) {
                 *mij -= f * pj;
             }
             r[i] -= f * r[c];
         }
     }
-    let mut x = vec![0.0; n];
+    let mut x = [0.0; N];
     for c in (0..n).rev() {
         let s: f64 = (c + 1..n).map(|j| m[c][j] * x[j]).sum();
         x[c] = (r[c] - s) / m[c][c];

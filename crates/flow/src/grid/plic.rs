@@ -34,8 +34,14 @@ pub fn volume(n: &[f64], alpha: f64) -> f64 {
     }
     // Drop (nearly) vanishing components: the plane is then independent of them.
     let eps = 1e-12 * sum.max(1e-300);
-    let comps: Vec<f64> = m[..d].iter().copied().filter(|&x| x > eps).collect();
-    let v = match comps.len() {
+    // (a fixed array, not a Vec: this runs inside alpha's secant loop, per cell)
+    let mut comps = [0.0f64; 3];
+    let mut kept = 0;
+    for &x in m[..d].iter().filter(|&&x| x > eps) {
+        comps[kept] = x;
+        kept += 1;
+    }
+    let v = match kept {
         0 => 1.0,
         1 => a / comps[0],
         2 => {

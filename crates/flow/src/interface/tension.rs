@@ -124,9 +124,16 @@ impl<'a> Fractions<'a> {
         let mut base = idx;
         base[a] = row;
         let n = [self.g.nx, self.g.ny, self.g.nz];
-        let tang: Vec<usize> = (0..3).filter(|&t| t != a && n[t] > 1).collect();
+        // (fixed arrays here and below: these run per interface cell and step)
+        let mut tang_at = [0usize; 2];
+        let mut nt = 0;
+        for t in (0..3).filter(|&t| t != a && n[t] > 1) {
+            tang_at[nt] = t;
+            nt += 1;
+        }
+        let tang = &tang_at[..nt];
         let mut grad = [0.0; 3];
-        for &t in &tang {
+        for &t in tang {
             let (mut hi, mut lo) = (base, base);
             hi[t] += 1;
             lo[t] -= 1;
@@ -146,7 +153,7 @@ impl<'a> Fractions<'a> {
         let mut pos = [0.0; 3];
         let mut i0 = base;
         let mut w = [0.0; 3];
-        for &t in &tang {
+        for &t in tang {
             pos[t] = base[t] as f64 + k as f64 * cot * grad[t] / norm;
             i0[t] = pos[t].floor() as isize;
             w[t] = pos[t] - i0[t] as f64;
@@ -259,9 +266,15 @@ fn height_curvature(
 ) -> Option<f64> {
     // liquid at the low end when c decreases along +axis
     let liquid_low = grad[axis] < 0.0;
-    let tang: Vec<usize> = (0..dim).filter(|&t| t != axis).collect();
+    let mut tang_at = [0usize; 2];
+    let mut nt = 0;
+    for t in (0..dim).filter(|&t| t != axis) {
+        tang_at[nt] = t;
+        nt += 1;
+    }
+    let tang = &tang_at[..nt];
     let mut heights = [[0.0f64; 3]; 3];
-    let range: Vec<isize> = (-1..=1).collect();
+    let range = [-1isize, 0, 1];
     let r2: &[isize] = if tang.len() == 2 { &range } else { &[0] };
     for &o1 in &range {
         for &o2 in r2 {
@@ -349,7 +362,8 @@ pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64
         }
         has[id] = true;
         let grad = gradient(&f, i, dim);
-        let mut axes: Vec<usize> = (0..dim).collect();
+        let mut axes_at = [0usize, 1, 2];
+        let axes = &mut axes_at[..dim];
         axes.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
         for (rank, &ax) in axes.iter().enumerate() {
             if grad[ax] == 0.0 {

@@ -203,29 +203,32 @@ impl Vof {
         let dims = if two_d { 2 } else { 3 };
         let mut n = [0.0; 3];
         for (a, na) in n.iter_mut().enumerate().take(dims) {
-            // tangential axes within the grid's dimensions
-            let tang: Vec<usize> = (0..dims).filter(|&t| t != a).collect();
-            let offsets: Vec<[isize; 2]> = if tang.len() == 1 {
-                (-1..=1).map(|d| [d, 0]).collect()
-            } else {
-                (-1..=1)
-                    .flat_map(|d1| (-1..=1).map(move |d2| [d1, d2]))
-                    .collect()
-            };
+            // tangential axes within the grid's dimensions (fixed arrays: this runs
+            // per interface cell and per sweep)
+            let mut tang = [0usize; 2];
+            let mut nt = 0;
+            for t in (0..dims).filter(|&t| t != a) {
+                tang[nt] = t;
+                nt += 1;
+            }
+            let span2 = if nt == 2 { -1..=1 } else { 0..=0 };
             let mut s = 0.0;
-            for o in offsets {
-                let mut w = 1.0;
-                let (mut hi, mut lo) = (i, i);
-                hi[a] += 1;
-                lo[a] -= 1;
-                for (t, d) in tang.iter().zip(o) {
-                    hi[*t] += d;
-                    lo[*t] += d;
-                    if d == 0 {
-                        w *= 2.0;
+            for d1 in -1isize..=1 {
+                for d2 in span2.clone() {
+                    let o = [d1, d2];
+                    let mut w = 1.0;
+                    let (mut hi, mut lo) = (i, i);
+                    hi[a] += 1;
+                    lo[a] -= 1;
+                    for (t, d) in tang[..nt].iter().zip(o) {
+                        hi[*t] += d;
+                        lo[*t] += d;
+                        if d == 0 {
+                            w *= 2.0;
+                        }
                     }
+                    s += w * (self.at(c, hi) - self.at(c, lo));
                 }
-                s += w * (self.at(c, hi) - self.at(c, lo));
             }
             *na = -s;
         }

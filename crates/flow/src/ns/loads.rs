@@ -301,21 +301,30 @@ impl Solver {
         let dims = if two_d { 2 } else { 3 };
         let n = [g.nx, g.ny, g.nz];
         let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
-        let basis = |x: [f64; 3]| -> Vec<f64> {
-            let mut b = vec![1.0];
-            b.extend_from_slice(&x[..dims]);
+        // basis 1, x, (x_i x_j): at most 10 functions, in fixed arrays (this runs per
+        // surface piece and coupling)
+        const MAX: usize = 10;
+        let basis = |x: [f64; 3]| -> ([f64; MAX], usize) {
+            let mut b = [0.0; MAX];
+            b[0] = 1.0;
+            let mut len = 1;
+            for &xa in &x[..dims] {
+                b[len] = xa;
+                len += 1;
+            }
             if quadratic {
                 for i in 0..dims {
                     for j in i..dims {
-                        b.push(x[i] * x[j]);
+                        b[len] = x[i] * x[j];
+                        len += 1;
                     }
                 }
             }
-            b
+            (b, len)
         };
-        let m_len = basis([0.0; 3]).len();
-        let mut m = vec![vec![0.0f64; m_len]; m_len];
-        let mut r = vec![0.0f64; m_len];
+        let m_len = basis([0.0; 3]).1;
+        let mut m = [[0.0f64; MAX]; MAX];
+        let mut r = [0.0f64; MAX];
         let mut count = 0;
         let zr: std::ops::RangeInclusive<isize> = if two_d { 0..=0 } else { -reach..=reach };
         for dk in zr {
@@ -337,7 +346,7 @@ impl Solver {
                     for a in 0..dims {
                         x[a] = (g.origin[a] + (q[a] as f64 + 0.5) * g.h - at[a]) / g.h;
                     }
-                    let phi = basis(x);
+                    let (phi, _) = basis(x);
                     for i in 0..m_len {
                         for j in 0..m_len {
                             m[i][j] += phi[i] * phi[j];
@@ -351,7 +360,7 @@ impl Solver {
         if count < m_len + 1 {
             return None;
         }
-        solve_dense(m, r).map(|c| c[0])
+        solve_dense(m, r, m_len).map(|c| c[0])
     }
 
     /// Wall-normal derivative of each velocity component at a surface piece: the
@@ -418,7 +427,7 @@ impl Solver {
                 }
             }
             *oa = if count >= 3 {
-                solve_dense(mat.iter().map(|r| r.to_vec()).collect(), rhs.to_vec())
+                solve_dense(mat, rhs, 3)
                     .map_or(0.0, |c| c[0] / g.h)
             } else if mat[0][0] > 0.0 {
                 rhs[0] / mat[0][0] / g.h
