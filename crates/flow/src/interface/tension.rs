@@ -79,7 +79,7 @@ pub struct CurvatureStats {
 }
 
 /// Curvature per cell (0 where none is needed) and how it was obtained.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Curvature {
     /// Curvature [1/length], positive for a liquid drop; defined where `has` is true.
     pub kappa: Vec<f64>,
@@ -342,12 +342,52 @@ pub fn curvature(g: &Grid, bc: &[Bc; 6], c: &[f64]) -> Curvature {
 
 /// Height-function curvature with contact angles `theta` \[rad\] on the wall sides.
 pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64]) -> Curvature {
+    let mut out = Curvature {
+        kappa: Vec::new(),
+        has: Vec::new(),
+        stats: CurvatureStats::default(),
+    };
+    curvature_into(g, bc, theta, c, &mut out, &mut CurvatureScratch::default());
+    out
+}
+
+/// The height-function pass's own vectors, kept between steps by the caller of
+/// [`curvature_into`].
+#[derive(Debug, Default)]
+pub(crate) struct CurvatureScratch {
+    /// Curvatures before the fall-backs.
+    heights: Vec<f64>,
+    /// Cells whose curvature came from heights.
+    hf: Vec<bool>,
+}
+
+/// [`curvature_with_contact`] into `out`'s storage (no allocation once it has held
+/// a grid of this size: the two-phase step computes it every step).
+pub(crate) fn curvature_into(
+    g: &Grid,
+    bc: &[Bc; 6],
+    theta: &[f64; 6],
+    c: &[f64],
+    out_curv: &mut Curvature,
+    sc: &mut CurvatureScratch,
+) {
     let f = Fractions::with_contact(*g, bc, theta, c);
     let dim = dims(g);
     let n = g.cells();
-    let mut kappa = vec![0.0; n];
-    let mut has = vec![false; n];
-    let mut hf = vec![false; n];
+    let reset = |v: &mut Vec<f64>| {
+        v.clear();
+        v.resize(n, 0.0);
+    };
+    let reset_flags = |v: &mut Vec<bool>| {
+        v.clear();
+        v.resize(n, false);
+    };
+    let kappa = &mut sc.heights;
+    reset(kappa);
+    let has = &mut out_curv.has;
+    reset_flags(has);
+    let hf = &mut sc.hf;
+    reset_flags(hf);
     let mut stats = CurvatureStats::default();
     let idx_of = |id: usize| -> [isize; 3] {
         let i = id % g.nx;
@@ -382,7 +422,9 @@ pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64
         }
     }
     // Fall-backs for cells without heights.
-    let mut out = kappa.clone();
+    let out = &mut out_curv.kappa;
+    out.clear();
+    out.extend_from_slice(kappa);
     for id in 0..n {
         if !has[id] || hf[id] {
             continue;
@@ -432,11 +474,7 @@ pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64
             stats.smoothed += 1;
         }
     }
-    Curvature {
-        kappa: out,
-        has,
-        stats,
-    }
+    out_curv.stats = stats;
 }
 
 /// -div(grad c~ / |grad c~|) of the (1-2-1)-smoothed fraction c~, per h.

@@ -39,6 +39,9 @@ pub struct Vof {
     /// \[m^3 in 3-D, m^2 in 2-D\] (negative: left): with it the liquid volume balances,
     /// V(t) - V(0) = inflow, also with open (inflow, outflow, pool) sides.
     pub boundary_inflow: f64,
+    /// The advection's sweep buffers (the rounded field, the fraction before the
+    /// sweep, the new one), kept between steps; contents unspecified.
+    scratch: [Vec<f64>; 3],
 }
 
 impl Vof {
@@ -52,6 +55,7 @@ impl Vof {
             solid_part: Vec::new(),
             steps: 0,
             boundary_inflow: 0.0,
+            scratch: Default::default(),
         }
     }
 
@@ -280,15 +284,13 @@ impl Vof {
     pub fn advect(&mut self, vel: &FaceFields, open: &FaceFields, dt: f64) {
         let g = self.grid;
         let dims = if g.is_2d() { 2 } else { 3 };
-        let cc: Vec<f64> = self
-            .c
-            .iter()
-            .map(|&x| if x > 0.5 { 1.0 } else { 0.0 })
-            .collect();
-        let order: Vec<usize> = (0..dims).map(|s| (s + self.steps) % dims).collect();
+        let [mut cc, mut c0, mut new] = std::mem::take(&mut self.scratch);
+        cc.clear();
+        cc.extend(self.c.iter().map(|&x| if x > 0.5 { 1.0 } else { 0.0 }));
         let n = [g.nx, g.ny, g.nz];
-        for &a in &order {
-            let c0 = self.c.clone();
+        for a in (0..dims).map(|s| (s + self.steps) % dims) {
+            c0.clear();
+            c0.extend_from_slice(&self.c);
             let (u, op) = match a {
                 0 => (&vel.x, &open.x),
                 1 => (&vel.y, &open.y),
@@ -317,7 +319,8 @@ impl Vof {
                     (0.0, 0.0)
                 }
             };
-            let mut new = c0.clone();
+            new.clear();
+            new.extend_from_slice(&c0);
             // (through the two ends of the axis: along a periodic one the same face)
             let mut through_sides = 0.0;
             for k in 0..n[2] {
@@ -345,8 +348,9 @@ impl Vof {
                 g.h * g.h * g.h
             };
             self.boundary_inflow += through_sides * cell;
-            self.c = new;
+            std::mem::swap(&mut self.c, &mut new);
         }
+        self.scratch = [cc, c0, new];
         self.steps += 1;
     }
 }

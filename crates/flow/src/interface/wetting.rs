@@ -53,6 +53,26 @@ const RADIUS: isize = 3;
 /// (from `Solver::set_embedded` or `set_two_phase`, whichever comes second) splits
 /// each cut cell's fraction c into a fluid part cs c and a solid part (1 - cs) c.
 pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
+    refresh_with(grid, e, vof, &mut WettingScratch::default());
+}
+
+/// A near-wall cell's contact line: the unit tangent along the wall and the body.
+/// None: no contact line in that cell.
+type Tangent = Option<([f64; 3], usize)>;
+
+/// The refresh's vectors, kept between calls by the solver (it refreshes twice per
+/// step); contents unspecified.
+#[derive(Debug, Default)]
+pub(crate) struct WettingScratch {
+    c0: Vec<f64>,
+    /// Per cell: None, not computed yet; Some(t), computed.
+    tangents: Vec<Option<Tangent>>,
+    updates: Vec<(usize, f64)>,
+    moves: Vec<(usize, usize, f64)>,
+}
+
+/// [`refresh`] with the vectors of `sc` (no allocation once they are sized).
+pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut WettingScratch) {
     let band = &e.wetting;
     let theta = &e.contact_angle;
     let h = grid.h;
@@ -66,7 +86,15 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
             .map(|(c, cs)| (1.0 - cs) * c)
             .collect();
     }
-    let c0 = vof.c.clone();
+    let WettingScratch {
+        c0,
+        tangents,
+        updates,
+        moves,
+    } = sc;
+    c0.clear();
+    c0.extend_from_slice(&vof.c);
+    let c0 = &*c0;
     // (vof.c equals c0 until the updates at the end)
     let fluid_part = |id: usize| -> Option<f64> {
         let cs = e.fractions.cell[id];
@@ -91,8 +119,8 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
     // (the part of its Youngs normal, out of the liquid, tangent to the wall) and the
     // body of that wall.
     // None: not computed yet; Some(None): no contact line in that cell
-    type Tangent = Option<([f64; 3], usize)>;
-    let mut tangents: Vec<Option<Tangent>> = vec![None; grid.cells()];
+    tangents.clear();
+    tangents.resize(grid.cells(), None);
     let mut tangent_of = |id: usize| -> Option<([f64; 3], usize)> {
         if let Some(p) = tangents[id] {
             return p;
@@ -106,7 +134,7 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
                 return None;
             }
             let ii = unflat(id);
-            let ni = unit(vof.normal(&c0, ii))?;
+            let ni = unit(vof.normal(c0, ii))?;
             let xc = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
             let (_, b) = e.nearest(xc);
             let ns = unit(e.bodies[b].shape.gradient(xc, two_d, h))?;
@@ -140,7 +168,7 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
         }
         best.and_then(|(_, q)| tangent_of(q))
     };
-    let mut updates = Vec::with_capacity(band.cells.len());
+    updates.clear();
     for &(id, cs, b, lev) in &band.cells {
         let ii = unflat(id);
         let xx = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
@@ -162,7 +190,7 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
                 xm[a] -= 2.0 * phi.abs() * cot * t[a];
             }
         }
-        updates.push((id, (1.0 - cs) * interpolate(grid, vof, &c0, xm)));
+        updates.push((id, (1.0 - cs) * interpolate(grid, vof, c0, xm)));
     }
     // Small cut cells: their faces along the wall mostly lie inside the body and carry
     // no flux, so their liquid would stay where it started and pin the contact line.
@@ -170,7 +198,7 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
     // cell's height at the angle (the row sampled shifted by dy cot(theta) along the
     // wall), and the neighbour takes up the liquid this adds or removes (clamped to
     // [0, 1]; what does not fit stays): conservative.
-    let mut moves = Vec::with_capacity(band.merge.len());
+    moves.clear();
     for &(sm, nb) in &band.merge {
         let (cs_s, cs_n) = (e.fractions.cell[sm], e.fractions.cell[nb]);
         let (is, inb) = (unflat(sm), unflat(nb));
@@ -196,7 +224,7 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
                 }
             }
         }
-        let target = interpolate(grid, vof, &c0, p);
+        let target = interpolate(grid, vof, c0, p);
         let old = c0[sm] - vof.solid_part[sm];
         // liquid (as a fraction of a cell) moved from the neighbour into the small cell
         let want = cs_s * target - old;
@@ -208,11 +236,11 @@ pub fn refresh(grid: &Grid, e: &Embedded, vof: &mut Vof) {
         let dv = want.clamp(-room, room);
         moves.push((sm, nb, dv));
     }
-    for (id, part) in updates {
+    for &(id, part) in updates.iter() {
         vof.c[id] += part - vof.solid_part[id];
         vof.solid_part[id] = part;
     }
-    for (sm, nb, dv) in moves {
+    for &(sm, nb, dv) in moves.iter() {
         vof.c[sm] += dv;
         vof.c[nb] -= dv;
     }

@@ -427,8 +427,7 @@ impl Solver {
                 }
             }
             *oa = if count >= 3 {
-                solve_dense(mat, rhs, 3)
-                    .map_or(0.0, |c| c[0] / g.h)
+                solve_dense(mat, rhs, 3).map_or(0.0, |c| c[0] / g.h)
             } else if mat[0][0] > 0.0 {
                 rhs[0] / mat[0][0] / g.h
             } else {

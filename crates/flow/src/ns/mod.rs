@@ -22,6 +22,7 @@ mod padded;
 mod setup;
 mod single_phase;
 pub mod state;
+mod stress_solve;
 pub mod two_phase;
 mod viscous;
 
@@ -162,6 +163,15 @@ pub struct Solver {
     pub(crate) material: Vec<f64>,
     /// Vectors of the implicit viscous solves, kept between steps.
     pub(crate) krylov: SharedWorkspace,
+    /// The implicit two-phase viscous solve's vectors, kept between steps.
+    pub(crate) stress_scratch: stress_solve::StressScratch,
+    /// The two-phase step's fields, kept between steps.
+    pub(crate) two_phase_scratch: two_phase::TwoPhaseScratch,
+    /// The wetting refresh's vectors, kept between steps.
+    pub(crate) wetting_scratch: crate::interface::wetting::WettingScratch,
+    /// The projection's vectors (divergence, right-hand side, correction), kept
+    /// between steps.
+    pub(crate) project_scratch: [Vec<f64>; 3],
 }
 
 /// Two immiscible fluids: the liquid where the volume fraction is 1.
@@ -253,6 +263,10 @@ impl Solver {
             body_fn: None,
             embedded: None,
             krylov: SharedWorkspace::default(),
+            stress_scratch: Default::default(),
+            two_phase_scratch: Default::default(),
+            wetting_scratch: Default::default(),
+            project_scratch: Default::default(),
             poisson_open: FaceFields::default(),
             active: Vec::new(),
             material: Vec::new(),
@@ -383,11 +397,16 @@ impl Solver {
 
     /// Ends a step: boundary values, a finiteness check, the new velocity and time.
     pub(crate) fn accept(&mut self, mut v: FaceFields, dt: f64) -> Result<(), FlowError> {
-        self.apply_normal_bc_to(&mut v);
+        self.accept_in_place(&mut v, dt)
+    }
+
+    /// [`Solver::accept`] swapping `v` with the velocity (v then holds the old one).
+    pub(crate) fn accept_in_place(&mut self, v: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
+        self.apply_normal_bc_to(v);
         if v.x.iter().chain(&v.y).chain(&v.z).any(|x| !x.is_finite()) {
             return Err(FlowError::Diverged { t: self.t });
         }
-        self.vel = v;
+        std::mem::swap(&mut self.vel, v);
         self.t += dt;
         Ok(())
     }

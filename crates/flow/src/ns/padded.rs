@@ -3,6 +3,7 @@
 
 /// A face or cell field copied with two ghost layers in each direction of the grid
 /// (none across a 2-D grid), so that the stencils index it without branching.
+#[derive(Debug, Default)]
 pub(crate) struct Padded {
     pub(super) data: Vec<f64>,
     pub(super) size: [usize; 3],
@@ -37,18 +38,21 @@ impl Padded {
         Self { data, size, ghost }
     }
 
-    /// As [`Padded::new`] for a stored field `values` laid out over `extent` (i
-    /// fastest) whose entries with every index inside `0..direct[b]` are what `fetch`
-    /// returns there: those are copied row by row, `fetch` gives the rest (ghosts, and
-    /// the wrapped last face along a periodic normal). The same values, far cheaper:
-    /// the implicit viscous solve pads three components per operator application.
-    pub(super) fn from_field(
+    /// As [`Padded::new`], in this padding's storage, for a stored field `values` laid
+    /// out over `extent` (i fastest) whose entries with every index inside
+    /// `0..direct[b]` are what `fetch` returns there: those are copied row by row,
+    /// `fetch` gives the rest (ghosts, and the wrapped last face along a periodic
+    /// normal). The same values, far cheaper, and no allocation once the padding has
+    /// held a field of this size: the implicit viscous solve pads three components per
+    /// operator application.
+    pub(super) fn refill(
+        &mut self,
         extent: [usize; 3],
         two_d: bool,
         values: &[f64],
         direct: [usize; 3],
         fetch: impl Fn([isize; 3]) -> f64,
-    ) -> Self {
+    ) {
         let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
         let size = [
             extent[0] + 2 * ghost[0] as usize,
@@ -56,7 +60,9 @@ impl Padded {
             extent[2] + 2 * ghost[2] as usize,
         ];
         let g0 = ghost[0] as usize;
-        let mut data = Vec::with_capacity(size[0] * size[1] * size[2]);
+        let data = &mut self.data;
+        data.clear();
+        data.reserve(size[0] * size[1] * size[2]);
         for k in 0..size[2] {
             let kk = k as isize - ghost[2];
             for j in 0..size[1] {
@@ -75,7 +81,8 @@ impl Padded {
                 );
             }
         }
-        Self { data, size, ghost }
+        self.size = size;
+        self.ghost = ghost;
     }
 
     #[inline]

@@ -91,7 +91,8 @@ impl Solver {
     /// their contact angles ([`crate::interface::wetting`]).
     pub(super) fn refresh_wetting(&mut self) {
         if let (Some(e), Some(tp)) = (&self.embedded, &mut self.two_phase) {
-            crate::interface::wetting::refresh(&self.grid, e, &mut tp.vof);
+            let sc = &mut self.wetting_scratch;
+            crate::interface::wetting::refresh_with(&self.grid, e, &mut tp.vof, sc);
         }
     }
 
@@ -225,8 +226,9 @@ impl Solver {
     /// areas, with the V-cycle the step control asks for (after a change of the
     /// geometry, e.g. new bodies, nothing is lagged).
     pub(crate) fn rebuild_mg(&mut self) {
-        let open = self.poisson_open();
-        self.mg = Self::build_mg(&self.grid, &self.bc, open, &self.face_rho);
+        let (g, bc, open, rho) = (&self.grid, &self.bc, &self.poisson_open, &self.face_rho);
+        self.mg
+            .rebuild(|fine| Self::set_fine_level(g, bc, open, rho, fine));
         self.mg.symmetric = self.control.symmetric_multigrid;
         if self.control.galerkin_multigrid {
             self.mg.use_galerkin();
@@ -245,18 +247,25 @@ impl Solver {
 
     /// The projection's operator on the grid: face coefficients open / rho.
     pub(super) fn fine_level(g: &Grid, bc: &[Bc; 6], open: &FaceFields, rho: &FaceFields) -> Level {
-        let b =
-            |o: &Vec<f64>, r: &Vec<f64>| o.iter().zip(r).map(|(o, r)| o / r).collect::<Vec<f64>>();
-        let beta = [
-            b(&open.x, &rho.x),
-            b(&open.y, &rho.y),
-            if g.is_2d() {
-                Vec::new()
-            } else {
-                b(&open.z, &rho.z)
-            },
-        ];
-        let sides = [
+        let mut l = Level::empty();
+        Self::set_fine_level(g, bc, open, rho, &mut l);
+        l.refresh_diagonal();
+        l
+    }
+
+    /// [`Solver::fine_level`]'s coefficients into `l`'s storage (its diagonal left to
+    /// the caller's [`Level::refresh_diagonal`]).
+    fn set_fine_level(g: &Grid, bc: &[Bc; 6], open: &FaceFields, rho: &FaceFields, l: &mut Level) {
+        let faces = [(&open.x, &rho.x), (&open.y, &rho.y), (&open.z, &rho.z)];
+        for (a, (beta, (o, r))) in l.beta.iter_mut().zip(faces).enumerate() {
+            beta.clear();
+            if a < 2 || !g.is_2d() {
+                beta.extend(o.iter().zip(r).map(|(o, r)| o / r));
+            }
+        }
+        l.diag.clear();
+        l.diag.resize(g.cells(), 0.0);
+        l.sides = [
             bc[0].pressure_side(),
             bc[1].pressure_side(),
             bc[2].pressure_side(),
@@ -264,6 +273,7 @@ impl Solver {
             bc[4].pressure_side(),
             bc[5].pressure_side(),
         ];
-        Level::new([g.nx, g.ny, g.nz], g.h, beta, vec![0.0; g.cells()], sides)
+        l.n = [g.nx, g.ny, g.nz];
+        l.h = g.h;
     }
 }

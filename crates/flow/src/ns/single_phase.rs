@@ -81,11 +81,19 @@ impl Solver {
     /// Divergence of a face field times the open fractions, per cell, with the flux
     /// of moving embedded surfaces.
     pub fn divergence(&self, v: &FaceFields) -> Vec<f64> {
+        let mut d = Vec::new();
+        self.divergence_into(v, &mut d);
+        d
+    }
+
+    /// [`Solver::divergence`] into `d`'s storage.
+    pub(crate) fn divergence_into(&self, v: &FaceFields, d: &mut Vec<f64>) {
         let n = self.n();
         let g = self.grid;
         let h = g.h;
         let dims = self.dims();
-        let mut d = vec![0.0; g.cells()];
+        d.clear();
+        d.resize(g.cells(), 0.0);
         d.par_chunks_mut(n[0])
             .with_min_len(crate::solve::par::min_rows(n[0]))
             .enumerate()
@@ -114,7 +122,6 @@ impl Solver {
                 d[p.cell] += (u[0] * p.area[0] + u[1] * p.area[1] + u[2] * p.area[2]) / hd;
             }
         }
-        d
     }
 
     /// Projects v onto divergence-free fields; returns the pressure.
@@ -123,10 +130,24 @@ impl Solver {
     /// correction that vanishes at steady state (the steady solution is then
     /// independent of dt, with explicit or implicit viscosity).
     pub(crate) fn project(&mut self, v: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
-        let div = self.divergence(v);
-        let b: Vec<f64> = div.iter().map(|d| -d / dt).collect();
-        let mut phi = vec![0.0; self.p.len()];
-        self.last_solve = self.mg.solve(&mut phi, &b, self.control.poisson_tol, 200)?;
+        // (the vectors are kept between steps; a step allocates nothing here)
+        let [mut div, mut b, mut phi] = std::mem::take(&mut self.project_scratch);
+        self.divergence_into(v, &mut div);
+        b.clear();
+        b.extend(div.iter().map(|d| -d / dt));
+        phi.clear();
+        phi.resize(self.p.len(), 0.0);
+        let solved = self.mg.solve_into(
+            &mut phi,
+            &b,
+            self.control.poisson_tol,
+            200,
+            &mut self.last_solve,
+        );
+        if let Err(e) = solved {
+            self.project_scratch = [div, b, phi];
+            return Err(e.into());
+        }
         if self.mg.is_galerkin() {
             self.mg_lag.0 += 1;
             self.mg_lag.1.get_or_insert(self.last_solve.iterations);
@@ -135,6 +156,7 @@ impl Solver {
         for (p, f) in self.p.iter_mut().zip(&phi) {
             *p += f;
         }
+        self.project_scratch = [div, b, phi];
         Ok(())
     }
 

@@ -34,10 +34,9 @@
 //! embedded solids (cut cells) come with their own issue.
 
 use crate::grid::FaceFields;
-use crate::interface::tension::{self, Curvature};
+use crate::interface::tension::{self, Curvature, CurvatureScratch};
 use crate::ns::padded::Padded;
 use crate::ns::{edge_viscosity, FlowError, Solver};
-use crate::solve::krylov::{self, Jacobi};
 use rayon::prelude::*;
 
 /// Koren-limited face value from the upwind-upwind, upwind and downwind values:
@@ -56,13 +55,64 @@ pub(crate) fn koren(quu: f64, qu: f64, qd: f64) -> f64 {
 }
 
 /// Per-step material fields shared by the two stages.
+#[derive(Debug, Default)]
 struct Materials {
+    /// Viscosity at cell centres.
+    mu: Vec<f64>,
     /// Viscosity at cell centres, padded.
     pmu: Padded,
-    /// Curvature (None without surface tension).
-    kappa: Option<Curvature>,
+    /// Curvature (valid when `tension`).
+    kappa: Curvature,
+    /// Whether surface tension acts (sigma > 0): `kappa` is then this step's.
+    tension: bool,
     /// Fraction at the start of the step.
     c: Vec<f64>,
+}
+
+/// The two-phase step's fields, kept by the solver between steps so that a step
+/// allocates nothing once the first has sized them (contents unspecified between
+/// steps).
+#[derive(Debug, Default)]
+pub(crate) struct TwoPhaseScratch {
+    mat: Materials,
+    curvature: CurvatureScratch,
+    /// Padded velocity and density components of the right-hand side.
+    pv: [Padded; 3],
+    pr: [Padded; 3],
+    rho0: FaceFields,
+    v0: FaceFields,
+    m0: FaceFields,
+    r0: FaceFields,
+    q0: FaceFields,
+    r1: FaceFields,
+    q1: FaceFields,
+    rho1: FaceFields,
+    v1: FaceFields,
+    tmp: FaceFields,
+    p_saved: Vec<f64>,
+}
+
+/// `out` = f(a, b) face by face (shaped like a).
+fn zip_into(out: &mut FaceFields, a: &FaceFields, b: &FaceFields, f: impl Fn(f64, f64) -> f64) {
+    for (o, (x, y)) in [&mut out.x, &mut out.y, &mut out.z].into_iter().zip([
+        (&a.x, &b.x),
+        (&a.y, &b.y),
+        (&a.z, &b.z),
+    ]) {
+        o.clear();
+        o.extend(x.iter().zip(y).map(|(p, q)| f(*p, *q)));
+    }
+}
+
+/// A copy of `src` in `dst`'s storage.
+fn copy_into(dst: &mut FaceFields, src: &FaceFields) {
+    for (d, s) in [&mut dst.x, &mut dst.y, &mut dst.z]
+        .into_iter()
+        .zip([&src.x, &src.y, &src.z])
+    {
+        d.clear();
+        d.extend_from_slice(s);
+    }
 }
 
 impl Solver {
@@ -86,7 +136,26 @@ impl Solver {
     }
 
     /// Face component a of `v`, padded with the ghosts of `bcs` ([`Solver::vel_at_bc`]).
-    fn padded_velocity(&self, bcs: &[crate::grid::bc::Bc; 6], v: &FaceFields, a: usize) -> Padded {
+    #[cfg(test)]
+    pub(super) fn padded_velocity(
+        &self,
+        bcs: &[crate::grid::bc::Bc; 6],
+        v: &FaceFields,
+        a: usize,
+    ) -> Padded {
+        let mut p = Padded::default();
+        self.padded_velocity_into(bcs, v, a, &mut p);
+        p
+    }
+
+    /// [`Solver::padded_velocity`] into `p`'s storage.
+    pub(super) fn padded_velocity_into(
+        &self,
+        bcs: &[crate::grid::bc::Bc; 6],
+        v: &FaceFields,
+        a: usize,
+        p: &mut Padded,
+    ) {
         let n = self.n();
         let mut extent = n;
         extent[a] += 1;
@@ -95,9 +164,9 @@ impl Solver {
         if bcs[2 * a + 1] != crate::grid::bc::Bc::Periodic {
             direct[a] += 1;
         }
-        Padded::from_field(extent, self.grid.is_2d(), Self::comp(v, a), direct, |q| {
+        p.refill(extent, self.grid.is_2d(), Self::comp(v, a), direct, |q| {
             self.vel_at_bc(bcs, v, a, q)
-        })
+        });
     }
 
     /// Cell value with clamped (or wrapped) indices.
@@ -154,7 +223,7 @@ impl Solver {
     /// as in the single-phase operator): the wall value is the body's velocity, or 0
     /// for the `homogeneous` operator of the implicit solve; the cross terms
     /// d u_b / d x_a keep their regular differences.
-    fn stress_divergence(
+    pub(super) fn stress_divergence(
         &self,
         v: &[Padded],
         mu: &Padded,
@@ -300,12 +369,17 @@ impl Solver {
 
     /// Time derivatives (R, M) of face density and momentum for velocity v and
     /// density rho.
+    #[allow(clippy::too_many_arguments)]
     fn two_phase_rhs(
         &self,
         v: &FaceFields,
         rho: &FaceFields,
         mat: &Materials,
-    ) -> (FaceFields, FaceFields) {
+        pv: &mut [Padded; 3],
+        pr: &mut [Padded; 3],
+        drho: &mut FaceFields,
+        dm: &mut FaceFields,
+    ) {
         let n = self.n();
         let h = self.grid.h;
         let dims = self.dims();
@@ -317,19 +391,16 @@ impl Solver {
             e[a] += 1;
             e
         };
-        let pv: Vec<Padded> = (0..dims)
-            .map(|a| self.padded_velocity(&self.bc, v, a))
-            .collect();
-        let pr: Vec<Padded> = (0..dims)
-            .map(|a| {
-                Padded::from_field(ext(a), two_d, Self::comp(rho, a), ext(a), |q| {
-                    self.rho_at(rho, a, q)
-                })
-            })
-            .collect();
+        for a in 0..dims {
+            self.padded_velocity_into(&self.bc, v, a, &mut pv[a]);
+            pr[a].refill(ext(a), two_d, Self::comp(rho, a), ext(a), |q| {
+                self.rho_at(rho, a, q)
+            });
+        }
+        let (pv, pr) = (&pv[..dims], &pr[..dims]);
         let pmu = &mat.pmu;
-        let mut drho = FaceFields::filled(&self.grid, 0.0);
-        let mut dm = FaceFields::filled(&self.grid, 0.0);
+        copy_into(drho, v);
+        copy_into(dm, v);
         // (R, M) of one face: both from the same control-volume fluxes.
         let face = |a: usize, idx: [usize; 3]| -> (f64, f64) {
             if !self.is_unknown(a, idx[a]) {
@@ -343,8 +414,8 @@ impl Solver {
             for b in 0..dims {
                 let mut lo = ii;
                 lo[b] -= 1;
-                let (fh, gh) = Self::cv_flux(&pv, &pr, a, b, ii);
-                let (fl, gl) = Self::cv_flux(&pv, &pr, a, b, lo);
+                let (fh, gh) = Self::cv_flux(pv, pr, a, b, ii);
+                let (fl, gl) = Self::cv_flux(pv, pr, a, b, lo);
                 dmass += fh - fl;
                 dmom += gh - gl;
             }
@@ -353,10 +424,11 @@ impl Solver {
             let visc = if implicit {
                 0.0
             } else {
-                self.stress_divergence(&pv, pmu, a, ii, false)
+                self.stress_divergence(pv, pmu, a, ii, false)
             };
             let mut acc = -dmom / h + visc + r * self.body[a];
-            if let Some(k) = &mat.kappa {
+            if mat.tension {
+                let k = &mat.kappa;
                 let mut lo = idx;
                 lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
                 let mut hi = idx;
@@ -396,200 +468,119 @@ impl Solver {
                     }
                 });
         }
-        (drho, dm)
-    }
-
-    /// Backward-Euler viscous step: solves rho_f u - dt div(mu (grad u + grad u^T)) =
-    /// rho_f w on the unknown faces for u (returned in w), by Jacobi-preconditioned CG
-    /// on the correction with homogeneous boundary conditions. The operator is
-    /// symmetric positive definite (rho_f > 0, the stress term is -D^T mu D).
-    fn implicit_stress(
-        &self,
-        w: &mut FaceFields,
-        rho: &FaceFields,
-        mu: &Padded,
-        dt: f64,
-    ) -> Result<usize, FlowError> {
-        let n = self.n();
-        let dims = self.dims();
-        let h2 = self.grid.h * self.grid.h;
-        let hom = self.homogeneous_bc();
-        // A(u) on the unknown faces (0 elsewhere), ghosts from `bcs`.
-        // (with_rho: the homogeneous operator of the correction, wall values 0)
-        let apply =
-            |u: &FaceFields, bcs: &[crate::grid::bc::Bc; 6], with_rho: bool| -> FaceFields {
-                let pv: Vec<Padded> = (0..dims).map(|a| self.padded_velocity(bcs, u, a)).collect();
-                let mut out = FaceFields::filled(&self.grid, 0.0);
-                self.for_each_face(&mut out, |a, idx, o| {
-                    let f = Self::fi(&n, a, idx);
-                    if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
-                        return;
-                    }
-                    let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
-                    let r = if with_rho {
-                        Self::comp(rho, a)[f] * Self::comp(u, a)[f]
-                    } else {
-                        0.0
-                    };
-                    *o = r - dt * self.stress_divergence(&pv, mu, a, ii, with_rho);
-                });
-                out
-            };
-        let flat =
-            |f: &FaceFields| -> Vec<f64> { f.x.iter().chain(&f.y).chain(&f.z).copied().collect() };
-        // r = rho w - A(w) = dt S(w) with the real boundary conditions
-        let r0 = apply(w, &self.bc, false);
-        let mut r: Vec<f64> = flat(&r0).iter().map(|x| -x).collect();
-        // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
-        let mu_face = |a: usize, idx: [usize; 3]| -> f64 {
-            let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
-            let mut lo = ii;
-            lo[a] -= 1;
-            0.5 * (mu.at(ii) + mu.at(lo))
-        };
-        let mut diag = FaceFields::filled(&self.grid, 1.0);
-        self.for_each_face(&mut diag, |a, idx, o| {
-            let f = Self::fi(&n, a, idx);
-            *o = Self::comp(rho, a)[f]
-                + dt * mu_face(a, idx) * (4.0 + 2.0 * (dims as f64 - 1.0)) / h2;
-        });
-        if let Some(e) = &self.embedded {
-            // the Shortley-Weller rows' own diagonal, the normal direction twice
-            self.for_each_face(&mut diag, |a, idx, o| {
-                let f = Self::fi(&n, a, idx);
-                if let Some(sum) = e.wall_diagonal(a, f, 2.0) {
-                    *o = Self::comp(rho, a)[f] + dt * mu_face(a, idx) * sum;
-                }
-            });
-        }
-        let inv_d: Vec<f64> = flat(&diag).iter().map(|d| 1.0 / d).collect();
-        let bnorm = flat(w)
-            .iter()
-            .zip(flat(rho))
-            .zip(flat(&diag))
-            .map(|((u, r), d)| if d > 0.0 { (u * r).powi(2) } else { 0.0 })
-            .sum::<f64>()
-            .sqrt()
-            .max(r.iter().map(|a| a * a).sum::<f64>().sqrt())
-            .max(1e-300);
-        let unflat = |v: &[f64]| -> FaceFields {
-            let (nx, ny) = (w.x.len(), w.y.len());
-            FaceFields {
-                x: v[..nx].to_vec(),
-                y: v[nx..nx + ny].to_vec(),
-                z: v[nx + ny..].to_vec(),
-            }
-        };
-        let op = |q: &[f64], out: &mut [f64]| {
-            out.copy_from_slice(&flat(&apply(&unflat(q), &hom, true)));
-        };
-        let params = krylov::Params {
-            tol: 1e-11,
-            max_iter: 2000,
-        };
-        let mut x = vec![0.0; r.len()];
-        let mut ws = self.krylov.get();
-        let it = if self.embedded.is_some() {
-            // Shortley-Weller rows make the operator non-symmetric: BiCGSTAB.
-            krylov::bicgstab(&op, &Jacobi(&inv_d), &mut r, &mut x, bnorm, params, &mut ws)?
-        } else {
-            krylov::cg(&op, &Jacobi(&inv_d), &mut r, &mut x, bnorm, params, &mut ws)?
-        };
-        let u: Vec<f64> = flat(w).iter().zip(&x).map(|(a, b)| a + b).collect();
-        *w = unflat(&u);
-        Ok(it)
     }
 
     /// One two-phase step of size dt (see the module documentation).
     pub(crate) fn step_two_phase(&mut self, dt: f64) -> Result<(), FlowError> {
+        let mut sc = std::mem::take(&mut self.two_phase_scratch);
+        let out = self.step_two_phase_with(&mut sc, dt);
+        self.two_phase_scratch = sc;
+        out
+    }
+
+    fn step_two_phase_with(&mut self, sc: &mut TwoPhaseScratch, dt: f64) -> Result<(), FlowError> {
         // the wetting refresh before the step may have moved liquid in small cut cells
         self.refresh_material();
         let tp = self.two_phase.as_ref().expect("two-phase state");
-        let c = tp.vof.c.clone();
-        let mu: Vec<f64> = self
-            .material_fraction()
-            .iter()
-            .map(|&x| tp.viscosity(x))
-            .collect();
-        let kappa = (tp.sigma > 0.0).then(|| {
-            tension::curvature_with_contact(&self.grid, &self.bc, &tp.vof.contact_angle, &c)
-        });
-        if let Some(k) = &kappa {
-            self.curvature_stats = k.stats;
+        let TwoPhaseScratch {
+            mat,
+            curvature,
+            pv,
+            pr,
+            rho0,
+            v0,
+            m0,
+            r0,
+            q0,
+            r1,
+            q1,
+            rho1,
+            v1,
+            tmp,
+            p_saved,
+        } = sc;
+        mat.c.clear();
+        mat.c.extend_from_slice(&tp.vof.c);
+        mat.mu.clear();
+        mat.mu
+            .extend(self.material_fraction().iter().map(|&x| tp.viscosity(x)));
+        mat.tension = tp.sigma > 0.0;
+        if mat.tension {
+            tension::curvature_into(
+                &self.grid,
+                &self.bc,
+                &tp.vof.contact_angle,
+                &mat.c,
+                &mut mat.kappa,
+                curvature,
+            );
+            self.curvature_stats = mat.kappa.stats;
         }
-        let pmu = Padded::from_field(self.n(), self.grid.is_2d(), &mu, self.n(), |q| {
-            self.cell_at(&mu, q)
+        let Materials { mu, pmu, .. } = mat;
+        pmu.refill(self.n(), self.grid.is_2d(), mu, self.n(), |q| {
+            self.cell_at(mu, q)
         });
-        let mat = Materials { pmu, kappa, c };
-        let rho0 = self.face_rho.clone();
-        let v0 = self.vel.clone();
-        let mul = |a: &FaceFields, b: &FaceFields| {
-            let f = |x: &Vec<f64>, y: &Vec<f64>| x.iter().zip(y).map(|(p, q)| p * q).collect();
-            FaceFields {
-                x: f(&a.x, &b.x),
-                y: f(&a.y, &b.y),
-                z: f(&a.z, &b.z),
+        let mat = &*mat;
+        copy_into(rho0, &self.face_rho);
+        copy_into(v0, &self.vel);
+        zip_into(m0, rho0, v0, |p, q| p * q);
+        // u = m / rho where rho > 0, the start velocity elsewhere
+        let velocity = |out: &mut FaceFields, m: &FaceFields, rho: &FaceFields| {
+            for (o, ((m, r), k)) in [&mut out.x, &mut out.y, &mut out.z].into_iter().zip(
+                [(&m.x, &rho.x), (&m.y, &rho.y), (&m.z, &rho.z)]
+                    .into_iter()
+                    .zip([&v0.x, &v0.y, &v0.z]),
+            ) {
+                o.clear();
+                o.extend(
+                    m.iter()
+                        .zip(r)
+                        .zip(k)
+                        .map(|((p, q), k)| if *q > 0.0 { p / q } else { *k }),
+                );
             }
         };
-        let div = |a: &FaceFields, b: &FaceFields, keep: &FaceFields| {
-            let f = |x: &Vec<f64>, y: &Vec<f64>, k: &Vec<f64>| {
-                x.iter()
-                    .zip(y)
-                    .zip(k)
-                    .map(|((p, q), k)| if *q > 0.0 { p / q } else { *k })
-                    .collect()
-            };
-            FaceFields {
-                x: f(&a.x, &b.x, &keep.x),
-                y: f(&a.y, &b.y, &keep.y),
-                z: f(&a.z, &b.z, &keep.z),
-            }
-        };
-        let m0 = mul(&rho0, &v0);
         // stage 1
         self.body_at(self.t);
-        let (r0, q0) = self.two_phase_rhs(&v0, &rho0, &mat);
-        let rho1 = Self::axpy(&rho0, dt, &r0);
-        let mut v1 = div(&Self::axpy(&m0, dt, &q0), &rho1, &v0);
-        self.set_face_density(rho1.clone());
-        self.subtract_gradient(&mut v1, &self.p, dt);
-        self.apply_normal_bc_to(&mut v1);
+        self.two_phase_rhs(v0, rho0, mat, pv, pr, r0, q0);
+        zip_into(rho1, rho0, r0, |p, q| p + dt * q);
+        zip_into(tmp, m0, q0, |p, q| p + dt * q);
+        velocity(v1, tmp, rho1);
+        self.set_face_density(rho1);
+        self.subtract_gradient(v1, &self.p, dt);
+        self.apply_normal_bc_to(v1);
         if self.control.implicit_viscosity {
-            self.implicit_stress(&mut v1, &rho1, &mat.pmu, dt)?;
-            self.apply_normal_bc_to(&mut v1);
+            self.implicit_stress(v1, rho1, &mat.pmu, dt)?;
+            self.apply_normal_bc_to(v1);
         }
-        let p_saved = self.p.clone();
-        self.project(&mut v1, dt)?;
-        self.p = p_saved;
-        self.apply_normal_bc_to(&mut v1);
-        // stage 2 and the Heun combination
+        p_saved.clear();
+        p_saved.extend_from_slice(&self.p);
+        self.project(v1, dt)?;
+        std::mem::swap(&mut self.p, p_saved);
+        self.apply_normal_bc_to(v1);
+        // stage 2 and the Heun combination (rho1 becomes rho*, m0 the momentum)
         self.body_at(self.t + dt);
-        let (r1, q1) = self.two_phase_rhs(&v1, &rho1, &mat);
-        let half = |x: &FaceFields, y: &FaceFields| {
-            let f =
-                |p: &Vec<f64>, q: &Vec<f64>| p.iter().zip(q).map(|(a, b)| 0.5 * (a + b)).collect();
-            FaceFields {
-                x: f(&x.x, &y.x),
-                y: f(&x.y, &y.y),
-                z: f(&x.z, &y.z),
-            }
-        };
-        let rho_new = Self::axpy(&rho0, dt, &half(&r0, &r1));
-        let mut v = div(&Self::axpy(&m0, dt, &half(&q0, &q1)), &rho_new, &v0);
-        self.set_face_density(rho_new.clone());
-        self.subtract_gradient(&mut v, &self.p, dt);
-        self.apply_normal_bc_to(&mut v);
+        self.two_phase_rhs(v1, rho1, mat, pv, pr, r1, q1);
+        zip_into(tmp, r0, r1, |p, q| 0.5 * (p + q));
+        zip_into(rho1, rho0, tmp, |p, q| p + dt * q);
+        zip_into(tmp, q0, q1, |p, q| 0.5 * (p + q));
+        zip_into(r0, m0, tmp, |p, q| p + dt * q);
+        let v = &mut *v1;
+        velocity(v, r0, rho1);
+        self.set_face_density(rho1);
+        self.subtract_gradient(v, &self.p, dt);
+        self.apply_normal_bc_to(v);
         if self.control.implicit_viscosity {
-            self.implicit_stress(&mut v, &rho_new, &mat.pmu, dt)?;
-            self.apply_normal_bc_to(&mut v);
+            self.implicit_stress(v, rho1, &mat.pmu, dt)?;
+            self.apply_normal_bc_to(v);
         }
-        self.project(&mut v, dt)?;
-        self.accept(v, dt)
+        self.project(v, dt)?;
+        self.accept_in_place(v, dt)
     }
 
     /// Uses `rho` as the face density of the projection (rebuilds the multigrid).
-    fn set_face_density(&mut self, rho: FaceFields) {
-        self.face_rho = rho;
+    fn set_face_density(&mut self, rho: &FaceFields) {
+        copy_into(&mut self.face_rho, rho);
         self.update_mg();
     }
 }

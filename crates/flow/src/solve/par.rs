@@ -82,24 +82,50 @@ impl Values for ColourView<'_> {
 /// Chunk length of the deterministic reductions.
 const SUM_CHUNK: usize = 16384;
 
+/// Most partial sums held on the stack (4M elements); longer vectors use a Vec.
+const STACK_CHUNKS: usize = 256;
+
+/// The sum of `partial(chunk)` over the fixed chunks of a vector of `len` values,
+/// the partials added in chunk order (the same bits on any number of threads). The
+/// partials live on the stack up to [`STACK_CHUNKS`]: the Krylov methods reduce
+/// several times per iteration, and a time step should not allocate.
+fn chunked_sum(len: usize, partial: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let chunks = len.div_ceil(SUM_CHUNK);
+    let fill = |out: &mut [f64]| {
+        out.par_iter_mut()
+            .enumerate()
+            .for_each(|(k, o)| *o = partial(k));
+        out.iter().sum()
+    };
+    if chunks <= STACK_CHUNKS {
+        let mut buf = [0.0f64; STACK_CHUNKS];
+        fill(&mut buf[..chunks])
+    } else {
+        fill(&mut vec![0.0; chunks])
+    }
+}
+
 /// a . b, summed in fixed chunks whose partial sums are added in order: the same
 /// bits on any number of threads (rayon's own `sum` splits the work adaptively, and
 /// its rounding then changes from run to run; a pinned contact line can turn that
 /// into visible differences).
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_chunks(SUM_CHUNK)
-        .zip(b.par_chunks(SUM_CHUNK))
-        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum()
+    assert_eq!(a.len(), b.len(), "dot of vectors of different lengths");
+    chunked_sum(a.len(), |k| {
+        let r = k * SUM_CHUNK..((k + 1) * SUM_CHUNK).min(a.len());
+        a[r.clone()]
+            .iter()
+            .zip(&b[r])
+            .map(|(p, q)| p * q)
+            .sum::<f64>()
+    })
 }
 
 /// Sum of v, deterministic like [`dot`].
 pub fn sum(v: &[f64]) -> f64 {
-    v.par_chunks(SUM_CHUNK)
-        .map(|x| x.iter().sum::<f64>())
-        .collect::<Vec<f64>>()
-        .iter()
-        .sum()
+    chunked_sum(v.len(), |k| {
+        v[k * SUM_CHUNK..((k + 1) * SUM_CHUNK).min(v.len())]
+            .iter()
+            .sum::<f64>()
+    })
 }

@@ -56,12 +56,31 @@ impl Level {
             d: Vec::new(),
             inv_d: Vec::new(),
         };
-        l.d = l.diagonal();
-        l.inv_d =
-            l.d.iter()
-                .map(|d| if *d > 0.0 { 1.0 / d } else { 0.0 })
-                .collect();
+        l.refresh_diagonal();
         l
+    }
+
+    /// An empty level, to be filled by [`Level::coarsen_into`] or
+    /// [`Level::refresh_diagonal`] after its coefficients are set.
+    pub(crate) fn empty() -> Self {
+        Self::new(
+            [0; 3],
+            0.0,
+            Default::default(),
+            Vec::new(),
+            [Side::Neumann; 6],
+        )
+    }
+
+    /// Recomputes the operator's full diagonal and its inverse from `beta` and `diag`
+    /// (after the coefficients changed in place), in the level's own storage.
+    pub(crate) fn refresh_diagonal(&mut self) {
+        let mut d = std::mem::take(&mut self.d);
+        self.diagonal_into(&mut d);
+        self.d = d;
+        self.inv_d.clear();
+        self.inv_d
+            .extend(self.d.iter().map(|d| if *d > 0.0 { 1.0 / d } else { 0.0 }));
     }
 
     /// A level whose face coefficient is `beta_of(face centre)` (cells of size h from
@@ -159,11 +178,12 @@ impl Level {
         }
     }
 
-    fn diagonal(&self) -> Vec<f64> {
+    fn diagonal_into(&self, d: &mut Vec<f64>) {
         let n = self.n;
         let h2 = self.h * self.h;
         let dims = self.dims();
-        let mut d = self.diag.clone();
+        d.clear();
+        d.extend_from_slice(&self.diag);
         for k in 0..n[2] {
             for j in 0..n[1] {
                 for i in 0..n[0] {
@@ -181,7 +201,6 @@ impl Level {
                 }
             }
         }
-        d
     }
 
     /// Off-diagonal part at cell (i, j, k): sum of beta_f p_nb / h^2.
@@ -287,6 +306,14 @@ impl Level {
 
     /// The next coarser level, or None if this one is too small to coarsen.
     pub fn coarsen(&self) -> Option<Level> {
+        let mut c = Level::empty();
+        self.coarsen_into(&mut c).then_some(c)
+    }
+
+    /// [`Level::coarsen`] into `out`'s storage (no allocation once it has held a level
+    /// of this size: the two-phase step rebuilds the hierarchy twice per step).
+    /// Returns false, leaving `out` alone, when no axis can be coarsened.
+    pub(crate) fn coarsen_into(&self, out: &mut Level) -> bool {
         let n = self.n;
         let dims = self.dims();
         // halve every axis that can be halved (even, at least 4 cells); an axis that
@@ -300,14 +327,17 @@ impl Level {
             }
         });
         if r.iter().all(|&x| x == 1) {
-            return None;
+            return false;
         }
         let nc = [n[0] / r[0], n[1] / r[1], n[2] / r[2]];
-        let mut beta: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for a in 0..3 {
+            out.beta[a].clear();
+        }
         for a in 0..dims {
             let mut ncf = nc;
             ncf[a] += 1;
-            let mut v = vec![0.0; ncf[0] * ncf[1] * ncf[2]];
+            let v = &mut out.beta[a];
+            v.resize(ncf[0] * ncf[1] * ncf[2], 0.0);
             // Tangential directions to average over.
             let (t1, t2) = ((a + 1) % 3, (a + 2) % 3);
             for k in 0..ncf[2] {
@@ -352,9 +382,10 @@ impl Level {
                     }
                 }
             }
-            beta[a] = v;
         }
-        let mut diag = vec![0.0; nc[0] * nc[1] * nc[2]];
+        let diag = &mut out.diag;
+        diag.clear();
+        diag.resize(nc[0] * nc[1] * nc[2], 0.0);
         let vol = (r[0] * r[1] * r[2]) as f64;
         for k in 0..n[2] {
             for j in 0..n[1] {
@@ -364,6 +395,10 @@ impl Level {
                 }
             }
         }
-        Some(Level::new(nc, self.h * 2.0, beta, diag, self.sides))
+        out.n = nc;
+        out.h = self.h * 2.0;
+        out.sides = self.sides;
+        out.refresh_diagonal();
+        true
     }
 }

@@ -39,7 +39,7 @@ use crate::solve::par::sum;
 use galerkin::Stencil;
 pub use level::Level;
 use rayon::prelude::*;
-use transfer::near_weights;
+use transfer::{near_weights, near_weights_into};
 
 /// Statistics of one solve.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -87,6 +87,39 @@ pub struct Multigrid {
     galerkin: Vec<Stencil>,
     /// The Krylov vectors, kept between solves.
     workspace: SharedWorkspace,
+    /// Each level's V-cycle vectors, kept between cycles.
+    scratch: CycleScratch,
+}
+
+/// The vectors one level's V-cycle needs (its residual, the coarse right-hand side
+/// and correction, the Galerkin smoother's buffer), one lock per level so that the
+/// recursion into the next level takes its own. Kept between cycles: the
+/// preconditioner runs once per Krylov iteration and should not allocate. A clone
+/// starts empty.
+#[derive(Debug, Default)]
+struct CycleScratch(Vec<std::sync::Mutex<[Vec<f64>; 4]>>);
+
+impl Clone for CycleScratch {
+    fn clone(&self) -> Self {
+        Self::for_levels(self.0.len())
+    }
+}
+
+impl CycleScratch {
+    fn for_levels(n: usize) -> Self {
+        Self((0..n).map(|_| Default::default()).collect())
+    }
+
+    /// Level l's vectors (contents unspecified; resize before use).
+    fn get(&self, l: usize) -> std::sync::MutexGuard<'_, [Vec<f64>; 4]> {
+        self.0[l].lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// `v` resized to n (values unspecified), as a slice.
+fn sized(v: &mut Vec<f64>, n: usize) -> &mut [f64] {
+    v.resize(n, 0.0);
+    &mut v[..n]
 }
 
 /// The finest level's operator, with the null space of [`Multigrid`] projected out.
@@ -122,6 +155,7 @@ impl Multigrid {
             .map(|w| near_weights(&w[0], &w[1]))
             .collect();
         Self {
+            scratch: CycleScratch::for_levels(levels.len()),
             levels,
             near,
             sweeps: 2,
@@ -191,16 +225,56 @@ impl Multigrid {
     /// Whether the fine problem is singular (no Dirichlet side, no diagonal term), and
     /// its cells with an empty row.
     fn null_space(fine: &Level) -> (bool, Vec<usize>) {
-        let singular =
-            !fine.sides.contains(&Side::Dirichlet) && fine.diag.iter().all(|d| *d == 0.0);
-        let inactive = fine
-            .d
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| **d <= 0.0)
-            .map(|(i, _)| i)
-            .collect();
-        (singular, inactive)
+        let mut inactive = Vec::new();
+        (Self::null_space_into(fine, &mut inactive), inactive)
+    }
+
+    /// [`Multigrid::null_space`] with the inactive cells into `inactive`'s storage.
+    fn null_space_into(fine: &Level, inactive: &mut Vec<usize>) -> bool {
+        inactive.clear();
+        inactive.extend(
+            fine.d
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| **d <= 0.0)
+                .map(|(i, _)| i),
+        );
+        !fine.sides.contains(&Side::Dirichlet) && fine.diag.iter().all(|d| *d == 0.0)
+    }
+
+    /// Rebuilds the hierarchy in place after `set_fine` changed the finest level's
+    /// coefficients (`beta`, `diag`, even its size): the same hierarchy and settings as
+    /// [`Multigrid::new`] gives (rediscretised levels, two sweeps, operator-dependent
+    /// prolongation, non-symmetric cycle), in the storage of the old one, so that the
+    /// two-phase step, which rebuilds it at every stage, allocates nothing here.
+    pub fn rebuild(&mut self, set_fine: impl FnOnce(&mut Level)) {
+        set_fine(&mut self.levels[0]);
+        self.levels[0].refresh_diagonal();
+        self.singular = Self::null_space_into(&self.levels[0], &mut self.inactive);
+        let mut l = 0;
+        loop {
+            if self.levels.len() == l + 1 {
+                self.levels.push(Level::empty());
+            }
+            let (fine, coarse) = self.levels.split_at_mut(l + 1);
+            if !fine[l].coarsen_into(&mut coarse[0]) {
+                self.levels.truncate(l + 1);
+                break;
+            }
+            l += 1;
+        }
+        let levels = self.levels.len();
+        self.near.resize_with(levels - 1, Vec::new);
+        for (l, near) in self.near.iter_mut().enumerate() {
+            near_weights_into(&self.levels[l], &self.levels[l + 1], near);
+        }
+        if self.scratch.0.len() < levels {
+            self.scratch = CycleScratch::for_levels(levels);
+        }
+        self.sweeps = 2;
+        self.prolongation = Prolongation::Operator;
+        self.symmetric = false;
+        self.galerkin.clear();
     }
 
     /// Whether the coarse levels are Galerkin operators.
@@ -225,44 +299,59 @@ impl Multigrid {
         for s in 0..sweeps {
             lev.smooth(x, b, s % 2);
         }
-        let mut r = vec![0.0; lev.cells()];
-        lev.residual(x, b, &mut r);
-        self.coarse_correction(l, &r, x);
+        let mut scratch = self.scratch.get(l);
+        let [r, rc, ec, _] = &mut *scratch;
+        let r = sized(r, lev.cells());
+        r.fill(0.0);
+        lev.residual(x, b, r);
+        self.coarse_correction(l, r, rc, ec, x);
         for s in 0..sweeps {
             lev.smooth(x, b, 1 - s % 2);
         }
     }
 
-    /// x += P e, with e from one V-cycle on level l + 1 for the restricted residual r.
-    fn coarse_correction(&self, l: usize, r: &[f64], x: &mut [f64]) {
+    /// x += P e, with e from one V-cycle on level l + 1 for the restricted residual r
+    /// (`rc`, `ec`: level l's buffers for the coarse residual and correction).
+    fn coarse_correction(
+        &self,
+        l: usize,
+        r: &[f64],
+        rc: &mut Vec<f64>,
+        ec: &mut Vec<f64>,
+        x: &mut [f64],
+    ) {
         let c = &self.levels[l + 1];
-        let mut rc = vec![0.0; c.cells()];
-        self.restrict(l, r, &mut rc);
-        let mut ec = vec![0.0; c.cells()];
-        self.vcycle(l + 1, &mut ec, &rc);
-        self.prolong_add(l, &ec, x);
+        let rc = sized(rc, c.cells());
+        rc.fill(0.0);
+        self.restrict(l, r, rc);
+        let ec = sized(ec, c.cells());
+        ec.fill(0.0);
+        self.vcycle(l + 1, ec, rc);
+        self.prolong_add(l, ec, x);
     }
 
     /// The V-cycle below level 0 with Galerkin operators: forward multicolour
     /// Gauss-Seidel before the coarse correction, the reverse order after it.
     fn vcycle_galerkin(&self, l: usize, x: &mut [f64], b: &[f64]) {
         let op = &self.galerkin[l - 1];
-        let mut scratch = Vec::new();
+        let mut bufs = self.scratch.get(l);
+        let [r, rc, ec, scratch] = &mut *bufs;
         if l + 1 == self.levels.len() {
             for _ in 0..50 {
-                op.smooth(x, b, false, &mut scratch);
-                op.smooth(x, b, true, &mut scratch);
+                op.smooth(x, b, false, scratch);
+                op.smooth(x, b, true, scratch);
             }
             return;
         }
         for _ in 0..self.sweeps {
-            op.smooth(x, b, false, &mut scratch);
+            op.smooth(x, b, false, scratch);
         }
-        let mut r = vec![0.0; op.cells()];
-        op.residual(x, b, &mut r);
-        self.coarse_correction(l, &r, x);
+        let r = sized(r, op.cells());
+        r.fill(0.0);
+        op.residual(x, b, r);
+        self.coarse_correction(l, r, rc, ec, x);
         for _ in 0..self.sweeps {
-            op.smooth(x, b, true, &mut scratch);
+            op.smooth(x, b, true, scratch);
         }
     }
 
@@ -290,11 +379,28 @@ impl Multigrid {
         max_iter: usize,
     ) -> Result<SolveStats, NotConverged> {
         let mut stats = SolveStats::default();
+        self.solve_into(x, b, tol, max_iter, &mut stats)?;
+        Ok(stats)
+    }
+
+    /// [`Multigrid::solve`] with the statistics written into `stats` (its history's
+    /// storage reused: the projection solves twice per step). On an error `stats`
+    /// holds the history so far.
+    pub fn solve_into(
+        &self,
+        x: &mut [f64],
+        b: &[f64],
+        tol: f64,
+        max_iter: usize,
+        stats: &mut SolveStats,
+    ) -> Result<(), NotConverged> {
         let params = krylov::Params { tol, max_iter };
         let mut ws = self.workspace.get();
         let op = FineOperator(self);
+        stats.history.clear();
+        stats.iterations = 0;
         stats.iterations = krylov::fcg(&op, self, x, b, params, &mut ws, &mut stats.history)?;
-        Ok(stats)
+        Ok(())
     }
 }
 

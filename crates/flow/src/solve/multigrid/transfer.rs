@@ -121,6 +121,13 @@ fn axis_weights(
 
 /// The own coarse cell's operator-dependent weight per axis for every cell of `f`.
 pub(crate) fn near_weights(f: &Level, c: &Level) -> Vec<[f64; 3]> {
+    let mut out = Vec::new();
+    near_weights_into(f, c, &mut out);
+    out
+}
+
+/// [`near_weights`] into `out`'s storage.
+pub(crate) fn near_weights_into(f: &Level, c: &Level, out: &mut Vec<[f64; 3]>) {
     let (n, nc) = (f.n, c.n);
     let r = [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]];
     let per = [
@@ -128,7 +135,8 @@ pub(crate) fn near_weights(f: &Level, c: &Level) -> Vec<[f64; 3]> {
         f.sides[2] == Side::Periodic,
         f.sides[4] == Side::Periodic,
     ];
-    let mut out = vec![[1.0; 3]; f.cells()];
+    out.clear();
+    out.resize(f.cells(), [1.0; 3]);
     out.par_chunks_mut(n[0])
         .with_min_len(min_rows(n[0]))
         .enumerate()
@@ -140,7 +148,6 @@ pub(crate) fn near_weights(f: &Level, c: &Level) -> Vec<[f64; 3]> {
                 }
             }
         });
-    out
 }
 
 /// The prolongation from level l + 1 to level l as seen by [`crate::solve::multigrid::galerkin`].

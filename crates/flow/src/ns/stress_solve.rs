@@ -1,0 +1,220 @@
+//! The implicit viscous step of the two-phase solver: backward Euler on the
+//! variable-viscosity stress,
+//!
+//!   rho_f u - dt div(mu (grad u + grad u^T)) = rho_f w,
+//!
+//! solved on the unknown faces for the correction u - w (homogeneous boundary
+//! conditions) by Jacobi-preconditioned CG, or BiCGSTAB when Shortley-Weller wall rows
+//! make the operator non-symmetric. Without them the operator is symmetric positive
+//! definite (rho_f > 0, the stress term is -D^T mu D).
+//!
+//! The operator is applied matrix-free, several dozen times per step; its vectors and
+//! paddings live in a [`StressScratch`] kept by the solver, so that a step allocates
+//! nothing here once the first one has sized them.
+
+use super::padded::Padded;
+use super::{FlowError, Solver};
+use crate::grid::bc::Bc;
+use crate::grid::FaceFields;
+use crate::solve::krylov::{self, Jacobi};
+
+/// The implicit viscous solve's vectors, kept between steps (contents unspecified).
+#[derive(Debug, Default)]
+pub(crate) struct StressScratch {
+    r: Vec<f64>,
+    x: Vec<f64>,
+    inv_d: Vec<f64>,
+    diag: FaceFields,
+    res: FaceFields,
+    /// The operator's own buffers: it runs through `Fn` (the Krylov trait), hence
+    /// the lock (uncontended: one application at a time).
+    op: std::sync::Mutex<OpBuffers>,
+}
+
+/// One operator application's input (unflattened), output and padded components.
+#[derive(Debug, Default)]
+struct OpBuffers {
+    u: FaceFields,
+    out: FaceFields,
+    pv: [Padded; 3],
+}
+
+/// `f` shaped like `like`, every value `v`.
+fn fill_like(f: &mut FaceFields, like: &FaceFields, v: f64) {
+    for (c, l) in [
+        (&mut f.x, &like.x),
+        (&mut f.y, &like.y),
+        (&mut f.z, &like.z),
+    ] {
+        c.clear();
+        c.resize(l.len(), v);
+    }
+}
+
+/// The face values of `f` in one vector (x, then y, then z), into `out`.
+fn flatten_into(f: &FaceFields, out: &mut Vec<f64>, map: impl Fn(f64) -> f64) {
+    out.clear();
+    out.extend(f.x.iter().chain(&f.y).chain(&f.z).map(|&v| map(v)));
+}
+
+/// The face values of `f`, x, then y, then z.
+fn faces(f: &FaceFields) -> impl Iterator<Item = f64> + '_ {
+    f.x.iter().chain(&f.y).chain(&f.z).copied()
+}
+
+/// `q` (x, then y, then z) into `f`, shaped like `like`.
+fn unflatten_into(q: &[f64], like: &FaceFields, f: &mut FaceFields) {
+    let (nx, ny) = (like.x.len(), like.y.len());
+    for (c, part) in [
+        (&mut f.x, &q[..nx]),
+        (&mut f.y, &q[nx..nx + ny]),
+        (&mut f.z, &q[nx + ny..]),
+    ] {
+        c.clear();
+        c.extend_from_slice(part);
+    }
+}
+
+impl Solver {
+    /// A(u) = rho_f u - dt div(tau(u)) on the unknown faces (0 elsewhere) into `out`,
+    /// ghosts from `bcs`; without `with_rho` only -dt div(tau) with the real wall
+    /// values (the residual's part).
+    #[allow(clippy::too_many_arguments)]
+    fn apply_stress(
+        &self,
+        u: &FaceFields,
+        bcs: &[Bc; 6],
+        with_rho: bool,
+        rho: &FaceFields,
+        mu: &Padded,
+        dt: f64,
+        pv: &mut [Padded; 3],
+        out: &mut FaceFields,
+    ) {
+        let n = self.n();
+        let dims = self.dims();
+        for (a, p) in pv.iter_mut().enumerate().take(dims) {
+            self.padded_velocity_into(bcs, u, a, p);
+        }
+        let pv = &pv[..dims];
+        fill_like(out, u, 0.0);
+        self.for_each_face(out, |a, idx, o| {
+            let f = Self::fi(&n, a, idx);
+            if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
+                return;
+            }
+            let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+            let r = if with_rho {
+                Self::comp(rho, a)[f] * Self::comp(u, a)[f]
+            } else {
+                0.0
+            };
+            *o = r - dt * self.stress_divergence(pv, mu, a, ii, with_rho);
+        });
+    }
+
+    /// Backward-Euler viscous step (see the module documentation): w becomes u.
+    /// Returns the Krylov iterations.
+    pub(super) fn implicit_stress(
+        &mut self,
+        w: &mut FaceFields,
+        rho: &FaceFields,
+        mu: &Padded,
+        dt: f64,
+    ) -> Result<usize, FlowError> {
+        let mut sc = std::mem::take(&mut self.stress_scratch);
+        let out = self.implicit_stress_with(&mut sc, w, rho, mu, dt);
+        self.stress_scratch = sc;
+        out
+    }
+
+    fn implicit_stress_with(
+        &self,
+        sc: &mut StressScratch,
+        w: &mut FaceFields,
+        rho: &FaceFields,
+        mu: &Padded,
+        dt: f64,
+    ) -> Result<usize, FlowError> {
+        let n = self.n();
+        let dims = self.dims();
+        let h2 = self.grid.h * self.grid.h;
+        let hom = self.homogeneous_bc();
+        let StressScratch {
+            r,
+            x,
+            inv_d,
+            diag,
+            res,
+            op: bufs,
+        } = sc;
+        // r = rho w - A(w) = dt S(w) with the real boundary conditions
+        {
+            let b = bufs.get_mut().unwrap_or_else(|e| e.into_inner());
+            self.apply_stress(w, &self.bc, false, rho, mu, dt, &mut b.pv, res);
+        }
+        flatten_into(res, r, |v| -v);
+        // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
+        let mu_face = |a: usize, idx: [usize; 3]| -> f64 {
+            let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
+            let mut lo = ii;
+            lo[a] -= 1;
+            0.5 * (mu.at(ii) + mu.at(lo))
+        };
+        fill_like(diag, w, 1.0);
+        self.for_each_face(diag, |a, idx, o| {
+            let f = Self::fi(&n, a, idx);
+            *o = Self::comp(rho, a)[f]
+                + dt * mu_face(a, idx) * (4.0 + 2.0 * (dims as f64 - 1.0)) / h2;
+        });
+        if let Some(e) = &self.embedded {
+            // the Shortley-Weller rows' own diagonal, the normal direction twice
+            self.for_each_face(diag, |a, idx, o| {
+                let f = Self::fi(&n, a, idx);
+                if let Some(sum) = e.wall_diagonal(a, f, 2.0) {
+                    *o = Self::comp(rho, a)[f] + dt * mu_face(a, idx) * sum;
+                }
+            });
+        }
+        flatten_into(diag, inv_d, |d| 1.0 / d);
+        let bnorm = faces(w)
+            .zip(faces(rho))
+            .zip(faces(diag))
+            .map(|((u, r), d)| if d > 0.0 { (u * r).powi(2) } else { 0.0 })
+            .sum::<f64>()
+            .sqrt()
+            .max(r.iter().map(|a| a * a).sum::<f64>().sqrt())
+            .max(1e-300);
+        let bufs = &*bufs; // shared: the operator is `Fn`
+        let op = |q: &[f64], out: &mut [f64]| {
+            let mut guard = bufs.lock().unwrap_or_else(|e| e.into_inner());
+            let OpBuffers { u, out: o, pv } = &mut *guard;
+            unflatten_into(q, w, u);
+            self.apply_stress(u, &hom, true, rho, mu, dt, pv, o);
+            for (d, s) in out.iter_mut().zip(faces(o)) {
+                *d = s;
+            }
+        };
+        let params = krylov::Params {
+            tol: 1e-11,
+            max_iter: 2000,
+        };
+        x.clear();
+        x.resize(r.len(), 0.0);
+        let mut ws = self.krylov.get();
+        let it = if self.embedded.is_some() {
+            // Shortley-Weller rows make the operator non-symmetric: BiCGSTAB.
+            krylov::bicgstab(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)?
+        } else {
+            krylov::cg(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)?
+        };
+        let mut k = 0;
+        for c in [&mut w.x, &mut w.y, &mut w.z] {
+            for v in c.iter_mut() {
+                *v += x[k];
+                k += 1;
+            }
+        }
+        Ok(it)
+    }
+}
