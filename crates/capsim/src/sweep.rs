@@ -167,6 +167,22 @@ fn axes(sf: &SweepFile) -> Result<Vec<Axis>> {
     Ok(out)
 }
 
+/// Refuses, before any case runs, an axis value that no case could take: a wrong type
+/// or an unknown key (a value out of range, or inconsistent with the rest of a case,
+/// fails only the cases that hold it: it may be fine with other axes' values).
+fn check_axis_types(axes: &[Axis], base: &Case) -> Result<()> {
+    for (i, a) in axes.iter().enumerate() {
+        for vals in &a.values {
+            for (k, v) in a.keys.iter().zip(vals) {
+                if let Err(e @ capsule::case::CaseError::Parse(_)) = base.with_value(k, v.clone()) {
+                    bail!("sweep axis {} ({k} = {v}): {e}", i + 1);
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// What a plot draws, checked before any case runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Quantity {
@@ -312,6 +328,7 @@ pub fn run_sweep(
     if !sets.is_empty() {
         base = base.with_values(sets).context("in the --set values")?;
     }
+    check_axis_types(&axes, &base)?;
     // the size first: a product of long axes would exhaust the memory before running
     let sizes: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
     let total = axes

@@ -970,6 +970,8 @@ impl Case {
                 duration: self.time.settle + self.time.actuation,
                 actuation: self.time.actuation,
             })?;
+        } else {
+            f.cfd.validate_alone()?;
         }
         let lift = if f.model != FluidKind::None {
             f.gravity * (f.density * vs + f.gas_density * (v - vs))
@@ -1334,6 +1336,14 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("`cel`") && e.contains("[fluid.cfd]"), "{e}");
+        // an unused [fluid.cfd] (reduced model) is still range-checked
+        for bad in ["cell = nan", "film = -1.0", "coupling_interval = inf"] {
+            let e = Case::from_toml(&format!("[fluid.cfd]\n{bad}\n"))
+                .unwrap_err()
+                .to_string();
+            let key = bad.split(' ').next().unwrap();
+            assert!(e.contains(&format!("fluid.cfd.{key}")), "{bad}: {e}");
+        }
         let e = Case::default()
             .with_value("drive.frequency", toml::Value::String("30".into()))
             .unwrap_err()

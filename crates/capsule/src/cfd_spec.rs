@@ -69,6 +69,46 @@ impl CfdSpec {
         nx * ny * nz
     }
 
+    /// The ranges of `[fluid.cfd]` that do not depend on the rest of the case, checked
+    /// also when the section is unused (`fluid.model` not `"cfd"`): a NaN or a
+    /// negative cell there is a mistake even if this run ignores it, and it would
+    /// surface only when the model is switched. The relations to the capsule, the tube
+    /// and the drive ([`CfdSpec::validate`]) are checked with the CFD model only.
+    pub(crate) fn validate_alone(&self) -> Result<(), CaseError> {
+        check("fluid.cfd.cell", self.cell, 1e-4, 4e-3, false, "m")?;
+        check("fluid.cfd.length", self.length, 0.0, 100.0, true, "m")?;
+        check("fluid.cfd.clearance", self.clearance, 0.0, 1.0, true, "m")?;
+        check(
+            "fluid.cfd.coupling_interval",
+            self.coupling_interval,
+            0.0,
+            1.0,
+            true,
+            "s",
+        )?;
+        check(
+            "fluid.cfd.added_mass_every",
+            self.added_mass_every as f64,
+            1.0,
+            1e6,
+            false,
+            "",
+        )?;
+        check("fluid.cfd.film", self.film, 1e-7, 1.0, false, "m")?;
+        check(
+            "fluid.cfd.checkpoint_interval",
+            self.checkpoint_interval,
+            0.0,
+            1e3,
+            false,
+            "s (0: no checkpoints)",
+        )?;
+        for (i, &t) in self.pictures.iter().enumerate() {
+            check(&format!("fluid.cfd.pictures[{i}]"), t, 0.0, 1e3, false, "s")?;
+        }
+        Ok(())
+    }
+
     /// Range checks; `case` gives the geometry and the drive they depend on.
     pub(crate) fn validate(&self, case: &CfdContext) -> Result<(), CaseError> {
         check("fluid.cfd.cell", self.cell, 1e-4, 4e-3, false, "m")?;
