@@ -147,6 +147,60 @@ fn caption_size(title: &str, width: u32) -> u32 {
     ((width as f64 - 24.0) / (0.55 * chars)).clamp(10.0, 18.0) as u32
 }
 
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Series i's marker shape (circle, triangle, square, cross, in turn) at `pts`.
+fn draw_shapes(chart: &mut Chart, pts: Vec<(f64, f64)>, i: usize, style: ShapeStyle) -> Result<()> {
+    let st = style.filled();
+    let pts = || pts.iter().copied();
+    let drawn = match i % 4 {
+        0 => chart
+            .draw_series(PointSeries::of_element(pts(), 4, st, &|p, sz, st| {
+                EmptyElement::at(p) + Circle::new((0, 0), sz, st)
+            }))
+            .map(|_| ()),
+        1 => chart
+            .draw_series(PointSeries::of_element(pts(), 6, st, &|p, sz, st| {
+                EmptyElement::at(p) + TriangleMarker::new((0, 0), sz, st)
+            }))
+            .map(|_| ()),
+        2 => chart
+            .draw_series(PointSeries::of_element(pts(), 4, st, &|p, sz, st| {
+                EmptyElement::at(p) + Rectangle::new([(-sz, -sz), (sz, sz)], st)
+            }))
+            .map(|_| ()),
+        _ => chart
+            .draw_series(PointSeries::of_element(
+                pts(),
+                5,
+                style.stroke_width(2),
+                &|p, sz, st| EmptyElement::at(p) + Cross::new((0, 0), sz, st),
+            ))
+            .map(|_| ()),
+    };
+    drawn.map_err(|e| anyhow!("plot: {e}"))
+}
+
+/// Markers per curve on line plots of several series.
+const CURVE_MARKERS: usize = 8;
+
+/// The points of a curve that carry its markers: [`CURVE_MARKERS`] of them, evenly
+/// spaced along the series, series i of n shifted by i / n of a spacing so that the
+/// markers of coinciding curves do not cover each other.
+fn sparse_markers(points: &[(f64, f64)], i: usize, n: usize) -> Vec<(f64, f64)> {
+    let last = points.len() - 1;
+    (0..CURVE_MARKERS)
+        .map(|k| {
+            let f = (k as f64 + (i as f64 + 0.5) / n as f64) / CURVE_MARKERS as f64;
+            points[((f * last as f64).round() as usize).min(last)]
+        })
+        .collect()
+}
+
 /// Draws panels side by side (up to 3 per row) into a PNG, each with its own y range.
 pub fn draw(path: &Path, panels: &[Panel]) -> Result<()> {
     draw_figure(path, panels, false)
@@ -212,36 +266,19 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
                 let style = ShapeStyle::from(&c).stroke_width(width);
                 // a one-point series (a reference value) is always a marker
                 let marked = panel.markers || s.points.len() == 1;
-                let anno = if marked {
-                    // a shape per series, so that coinciding points stay visible
-                    let pts = || s.points.iter().copied();
-                    let st = style.filled();
-                    let drawn = match i % 4 {
-                        0 => chart
-                            .draw_series(PointSeries::of_element(pts(), 4, st, &|p, sz, st| {
-                                EmptyElement::at(p) + Circle::new((0, 0), sz, st)
-                            }))
-                            .map(|_| ()),
-                        1 => chart
-                            .draw_series(PointSeries::of_element(pts(), 6, st, &|p, sz, st| {
-                                EmptyElement::at(p) + TriangleMarker::new((0, 0), sz, st)
-                            }))
-                            .map(|_| ()),
-                        2 => chart
-                            .draw_series(PointSeries::of_element(pts(), 4, st, &|p, sz, st| {
-                                EmptyElement::at(p) + Rectangle::new([(-sz, -sz), (sz, sz)], st)
-                            }))
-                            .map(|_| ()),
-                        _ => chart
-                            .draw_series(PointSeries::of_element(
-                                pts(),
-                                5,
-                                style.stroke_width(2),
-                                &|p, sz, st| EmptyElement::at(p) + Cross::new((0, 0), sz, st),
-                            ))
-                            .map(|_| ()),
+                // Curves of several series carry a few markers too, staggered per
+                // series: two curves that coincide (30 and 50 Hz in a viscous pool)
+                // then both stay visible.
+                let shaped = marked || (panel.series.len() > 1 && s.points.len() > 1);
+                if shaped {
+                    let pts: Vec<(f64, f64)> = if marked {
+                        s.points.clone()
+                    } else {
+                        sparse_markers(&s.points, i, panel.series.len())
                     };
-                    drawn.map_err(|e| anyhow!("plot: {e}"))?;
+                    draw_shapes(&mut chart, pts, i, style)?;
+                }
+                let anno = if marked {
                     chart
                         .draw_series(LineSeries::new(s.points.iter().copied(), c.mix(0.5)))
                         .map_err(|e| anyhow!("plot: {e}"))?
@@ -256,7 +293,7 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
                     PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
                 };
                 let fill = c.filled();
-                match (marked, i % 4) {
+                match (shaped, i % 4) {
                     (false, _) => anno.legend(move |(x, y)| line(x, y)),
                     (true, 0) => anno.legend(move |(x, y)| {
                         EmptyElement::at((x, y)) + line(0, 0) + Circle::new((9, 0), 4, fill)
@@ -296,6 +333,28 @@ pub fn draw_figure(path: &Path, panels: &[Panel], shared_y: bool) -> Result<()> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two curves that coincide (the 30 and 50 Hz displacement in a viscous pool,
+    /// issue 16) keep their markers apart: staggered along the series, never at the
+    /// same point, and spread over the whole curve.
+    #[test]
+    fn coinciding_curves_get_markers_at_different_points() {
+        let pts: Vec<(f64, f64)> = (0..1001)
+            .map(|k| (k as f64 * 1e-3, 2.0 * k as f64))
+            .collect();
+        let n = 3;
+        let sets: Vec<Vec<(f64, f64)>> = (0..n).map(|i| sparse_markers(&pts, i, n)).collect();
+        for (i, a) in sets.iter().enumerate() {
+            assert_eq!(a.len(), CURVE_MARKERS);
+            assert!(
+                a[0].0 < 0.15 && a[CURVE_MARKERS - 1].0 > 0.85,
+                "series {i}: {a:?}"
+            );
+            for b in &sets[i + 1..] {
+                assert!(a.iter().all(|p| !b.contains(p)), "{a:?} {b:?}");
+            }
+        }
+    }
 
     fn panel(title: &str, ys: &[f64]) -> Panel {
         Panel {
