@@ -79,6 +79,8 @@ pub(crate) struct TwoPhaseScratch {
     /// Padded velocity and density components of the right-hand side.
     pv: [Padded; 3],
     pr: [Padded; 3],
+    /// The control-volume fluxes of one component along each axis (mass, momentum).
+    flux: CvFluxes,
     rho0: FaceFields,
     v0: FaceFields,
     m0: FaceFields,
@@ -90,6 +92,27 @@ pub(crate) struct TwoPhaseScratch {
     v1: FaceFields,
     tmp: FaceFields,
     p_saved: Vec<f64>,
+}
+
+/// Mass and momentum fluxes through the control-volume faces of one velocity
+/// component, per axis b: entry [b] holds (F, F u~) at +1/2 e_b of every face with its
+/// b index shifted by one (the first layer is the control-volume face below face 0).
+/// Computed once per control-volume face, not once from each side.
+#[derive(Debug, Default)]
+pub(crate) struct CvFluxes {
+    values: [Vec<(f64, f64)>; 3],
+    extent: [[usize; 3]; 3],
+}
+
+impl CvFluxes {
+    /// The flux at +1/2 e_b of face `idx` (b index from -1).
+    #[inline]
+    fn at(&self, b: usize, idx: [isize; 3]) -> (f64, f64) {
+        let e = &self.extent[b];
+        let mut q = [idx[0] as usize, idx[1] as usize, idx[2] as usize];
+        q[b] = (idx[b] + 1) as usize;
+        self.values[b][q[0] + e[0] * (q[1] + e[1] * q[2])]
+    }
 }
 
 /// `out` = f(a, b) face by face (shaped like a).
@@ -377,6 +400,7 @@ impl Solver {
         mat: &Materials,
         pv: &mut [Padded; 3],
         pr: &mut [Padded; 3],
+        flux: &mut CvFluxes,
         drho: &mut FaceFields,
         dm: &mut FaceFields,
     ) {
@@ -402,7 +426,7 @@ impl Solver {
         copy_into(drho, v);
         copy_into(dm, v);
         // (R, M) of one face: both from the same control-volume fluxes.
-        let face = |a: usize, idx: [usize; 3]| -> (f64, f64) {
+        let face = |a: usize, flux: &CvFluxes, idx: [usize; 3]| -> (f64, f64) {
             if !self.is_unknown(a, idx[a]) {
                 return (0.0, 0.0);
             }
@@ -414,8 +438,8 @@ impl Solver {
             for b in 0..dims {
                 let mut lo = ii;
                 lo[b] -= 1;
-                let (fh, gh) = Self::cv_flux(pv, pr, a, b, ii);
-                let (fl, gl) = Self::cv_flux(pv, pr, a, b, lo);
+                let (fh, gh) = flux.at(b, ii);
+                let (fl, gl) = flux.at(b, lo);
                 dmass += fh - fl;
                 dmom += gh - gl;
             }
@@ -452,6 +476,29 @@ impl Solver {
         };
         for a in 0..dims {
             let nf = ext(a);
+            // the control-volume fluxes of component a along every axis, each once
+            for b in 0..dims {
+                let mut e = nf;
+                e[b] += 1;
+                let values = &mut flux.values[b];
+                values.clear();
+                values.resize(e[0] * e[1] * e[2], (0.0, 0.0));
+                values
+                    .par_chunks_mut(e[0])
+                    .with_min_len(crate::solve::par::min_rows(e[0]))
+                    .enumerate()
+                    .for_each(|(row, out)| {
+                        let (j, k) = (row % e[1], row / e[1]);
+                        for (i, o) in out.iter_mut().enumerate() {
+                            let mut idx = [i as isize, j as isize, k as isize];
+                            idx[b] -= 1;
+                            *o = Self::cv_flux(pv, pr, a, b, idx);
+                        }
+                    });
+                flux.extent[b] = e;
+            }
+            let flux = &*flux;
+            let face = |idx: [usize; 3]| face(a, flux, idx);
             let (rb, mb) = match a {
                 0 => (&mut drho.x, &mut dm.x),
                 1 => (&mut drho.y, &mut dm.y),
@@ -464,7 +511,7 @@ impl Solver {
                 .for_each(|(row, (rr, mr))| {
                     let (j, k) = (row % nf[1], row / nf[1]);
                     for (i, (ro, mo)) in rr.iter_mut().zip(mr.iter_mut()).enumerate() {
-                        (*ro, *mo) = face(a, [i, j, k]);
+                        (*ro, *mo) = face([i, j, k]);
                     }
                 });
         }
@@ -487,6 +534,7 @@ impl Solver {
             curvature,
             pv,
             pr,
+            flux,
             rho0,
             v0,
             m0,
@@ -542,7 +590,7 @@ impl Solver {
         };
         // stage 1
         self.body_at(self.t);
-        self.two_phase_rhs(v0, rho0, mat, pv, pr, r0, q0);
+        self.two_phase_rhs(v0, rho0, mat, pv, pr, flux, r0, q0);
         zip_into(rho1, rho0, r0, |p, q| p + dt * q);
         zip_into(tmp, m0, q0, |p, q| p + dt * q);
         velocity(v1, tmp, rho1);
@@ -560,7 +608,7 @@ impl Solver {
         self.apply_normal_bc_to(v1);
         // stage 2 and the Heun combination (rho1 becomes rho*, m0 the momentum)
         self.body_at(self.t + dt);
-        self.two_phase_rhs(v1, rho1, mat, pv, pr, r1, q1);
+        self.two_phase_rhs(v1, rho1, mat, pv, pr, flux, r1, q1);
         zip_into(tmp, r0, r1, |p, q| 0.5 * (p + q));
         zip_into(rho1, rho0, tmp, |p, q| p + dt * q);
         zip_into(tmp, q0, q1, |p, q| 0.5 * (p + q));
