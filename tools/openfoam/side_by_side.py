@@ -1,0 +1,166 @@
+#!/usr/bin/env python3
+"""capsim against OpenFOAM's interFoam (v1912, the distribution package), side by side
+on the same machine (issue 15): Hysing's rising bubble, test case 1, at h = 1/40 and
+1/80, and the dam break at 32 cells per column. Both codes on one core
+(`taskset -c CPU`, capsim with RAYON_NUM_THREADS=1), the runs interleaved (capsim,
+interFoam, capsim, ...), CPU time per run (capsim: the process's user + system time;
+interFoam: its own ExecutionTime, with and without its field writes), medians over
+the repeats. Time steps: both at their Courant limit 0.5 and, for the bubble, at the
+capillary limit x 1.0 (interFoam's maxDeltaT); the step counts are printed.
+
+Errors: the bubble's c_min, v_max and y_c(3) against TP2D (Hysing et al. 2009, the
+finest-grid values in ../shared/reference/hysing_case1.md); the dam break's front
+against Martin & Moyce (max relative error, both codes measured the same way) and
+between the two codes (the issue's criterion: both miss the experiment alike).
+
+Usage: python3 tools/openfoam/side_by_side.py [REPEATS] [CPU]
+(needs `cargo build --release -p flow --examples` and `apt-get install openfoam`).
+Prints a Markdown table for docs/performance.md.
+"""
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import dambreak  # noqa: E402
+import hysing  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(HERE))
+EXAMPLES = os.path.join(ROOT, "target", "release", "examples")
+TP2D = {"c_min": 0.9013, "v_max": 0.2417, "y_c_end": 1.0813}
+
+
+def child_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def run_capsim(args, cpu, extra_env=None):
+    env = dict(os.environ, RAYON_NUM_THREADS="1", **(extra_env or {}))
+    t0 = child_cpu()
+    out = subprocess.run(["taskset", "-c", str(cpu), os.path.join(EXAMPLES, args[0])] + args[1:],
+                         env=env, capture_output=True, text=True, check=True).stdout
+    return child_cpu() - t0, out
+
+
+def foam_cpu(d):
+    """interFoam's own CPU time (the last ExecutionTime of its log)."""
+    with open(f"{d}/log.interFoam") as f:
+        times = re.findall(r"ExecutionTime = ([0-9.eE+-]+) s", f.read())
+    return float(times[-1])
+
+
+def bubble(n, repeats, cpu):
+    caps, foams, foams_nowrite = [], [], []
+    cap_out = foam_rows = foam_steps = None
+    for _ in range(repeats):
+        t, cap_out = run_capsim(["bubble", str(n)], cpu)
+        caps.append(t)
+        d = f"/tmp/capsim-sbs-hysing-{n}"
+        hysing.WRITES = 120
+        foam_rows, foam_steps = hysing.run(n, d, 1.0, pin=cpu)
+        foams.append(foam_cpu(d))
+        hysing.WRITES = 0
+        hysing.run(n, d + "-nowrite", 1.0, pin=cpu)
+        foams_nowrite.append(foam_cpu(d + "-nowrite"))
+    m = re.search(r"steps=(\d+) c_min=([0-9.]+) at [0-9.]+ v_max=([0-9.]+) at [0-9.]+ "
+                  r"y_c\(end\)=([0-9.]+)", cap_out)
+    cs = {"steps": int(m.group(1)), "c_min": float(m.group(2)), "v_max": float(m.group(3)),
+          "y_c_end": float(m.group(4))}
+    fs = hysing.summary(foam_rows)
+    fs["steps"] = foam_steps
+    return (statistics.median(caps), statistics.median(foams),
+            statistics.median(foams_nowrite), cs, fs)
+
+
+def front_error(rows):
+    """Max relative error of a front Z(T) against Martin & Moyce (T < 2.6)."""
+    ref = []
+    with open(os.path.join(ROOT, "..", "shared", "reference", "martin_moyce.csv")) as f:
+        for line in f:
+            if line[0].isdigit():
+                t, z = map(float, line.split(","))
+                ref.append((t, z))
+    return max(abs(interp(rows, t) / z - 1.0) for t, z in ref if t <= rows[-1][0])
+
+
+def interp(rows, t):
+    for (t0, z0), (t1, z1) in zip(rows, rows[1:]):
+        if t0 <= t <= t1:
+            return z0 + (z1 - z0) * (t - t0) / (t1 - t0) if t1 > t0 else z1
+    return rows[-1][1]
+
+
+def dam(n, repeats, cpu):
+    caps, foams = [], []
+    cap_rows = foam_rows = None
+    steps_c = steps_f = 0
+    for _ in range(repeats):
+        t, out = run_capsim(["dambreak", str(n)], cpu, {"FRONT_CSV": "1"})
+        caps.append(t)
+        steps_c = int(re.search(r"pressure solves: (\d+)", out).group(1))
+        lines = out.split("T,Z\n", 1)[1].split()
+        cap_rows = [tuple(map(float, x.split(","))) for x in lines]
+        d = f"/tmp/capsim-sbs-dambreak-{n}"
+        foam_rows, steps_f = dam_foam(n, d, cpu)
+        foams.append(foam_cpu(d))
+    between = max(abs(interp(cap_rows, t) / z - 1.0) for t, z in foam_rows if t > 0)
+    return (statistics.median(caps), statistics.median(foams), steps_c, steps_f,
+            front_error(cap_rows), front_error(foam_rows), between)
+
+
+def dam_foam(n, d, cpu):
+    """dambreak.py's case with capsim's Courant number (0.5) and timed on one core."""
+    import shutil
+    shutil.rmtree(d, ignore_errors=True)
+    m, tscale = dambreak.case(n, d)
+    path = f"{d}/system/controlDict"
+    with open(path) as f:
+        text = f.read().replace("maxCo 0.2; maxAlphaCo 0.2;", "maxCo 0.5; maxAlphaCo 0.5;")
+    with open(path, "w") as f:
+        f.write(text)
+    for cmd in ("blockMesh", "setFields", "interFoam"):
+        pre = f"taskset -c {cpu} " if cmd == "interFoam" else ""
+        with open(f"{d}/log.{cmd}", "w") as log:
+            line = f". {dambreak.BASHRC} >/dev/null 2>&1; {pre}{cmd} -case {d}"
+            subprocess.run(["bash", "-c", line], stdout=log, stderr=subprocess.STDOUT, check=True)
+    with open(f"{d}/log.interFoam") as f:
+        steps = sum(1 for line in f if line.startswith("Time = "))
+    h = 4 * dambreak.A / m
+    rows = []
+    for t in sorted((x for x in os.listdir(d) if x.replace(".", "").replace("e-", "").isdigit()),
+                    key=float):
+        alpha = dambreak.read_alpha(f"{d}/{t}/alpha.water", m * m)
+        bottom = alpha[:m]
+        last = max((i for i in range(m) if bottom[i] > 1e-3), default=0)
+        rows.append((float(t) * tscale, (last + min(max(bottom[last], 0.0), 1.0)) * h / dambreak.A))
+    return rows, steps
+
+
+def pct(x, ref):
+    return f"{100 * (x / ref - 1):+.2f} %"
+
+
+def main():
+    repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 1
+    cpu = int(sys.argv[2]) if len(sys.argv) > 2 else 0
+    print(f"| case | capsim CPU [s] (steps) | interFoam CPU [s] (steps), writes / none | "
+          f"capsim / interFoam (no writes) | capsim errors | interFoam errors |")
+    print("|---|---|---|---|---|---|")
+    for n in (40, 80):
+        c, f, fn, cs, fs = bubble(n, repeats, cpu)
+        err = lambda s: ", ".join(f"{k} {pct(s[k], TP2D[k])}" for k in ("c_min", "v_max", "y_c_end"))
+        print(f"| Hysing 1, h = 1/{n} | {c:.2f} ({cs['steps']}) | {f:.2f} / {fn:.2f} ({fs['steps']}) | "
+              f"{c / fn:.2f} | {err(cs)} | {err(fs)} |", flush=True)
+    c, f, sc, sf, ec, ef, between = dam(32, repeats, cpu)
+    print(f"| dam break, 32 per column | {c:.2f} ({sc}) | {f:.2f} ({sf}) | {c / f:.2f} | "
+          f"front vs Martin & Moyce {100 * ec:.1f} %; vs interFoam {100 * between:.1f} % | "
+          f"front vs Martin & Moyce {100 * ef:.1f} % |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
