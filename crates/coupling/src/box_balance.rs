@@ -35,6 +35,56 @@ pub struct BoxBalance {
     pub max_rel_diff: f64,
 }
 
+impl BoxBalance {
+    /// The two forces' components at `freq` \[Hz\] over the second half of the run
+    /// (fitted with a mean): ((surface in phase with sin, with cos), (box in
+    /// phase with sin, with cos)) \[N\]. For the capsule oscillating as
+    /// U = U0 sin(omega t) the sin part is the dissipative drag (in phase with the
+    /// velocity), the cos part the inertial one (in phase with the acceleration), which
+    /// the coupled model carries through its added mass instead of the flow's force.
+    pub fn components(&self, freq: f64) -> ((f64, f64), (f64, f64)) {
+        let second = &self.series[self.series.len() / 2..];
+        let w = 2.0 * PI * freq;
+        // least squares of a + b sin + c cos over the samples (the window need not
+        // hold a whole number of periods: 2 / (freq dt) steps seldom split evenly)
+        let fit = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+            let mut m = [[0.0f64; 3]; 3];
+            let mut r = [0.0f64; 3];
+            for x in second {
+                let phi = [1.0, (w * x.0).sin(), (w * x.0).cos()];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        m[i][j] += phi[i] * phi[j];
+                    }
+                    r[i] += phi[i] * f(x);
+                }
+            }
+            let c = solve3(m, r);
+            (c[1], c[2])
+        };
+        (fit(&|x| x.1), fit(&|x| x.2))
+    }
+}
+
+/// Cramer's rule for a 3 x 3 system (the fit's normal equations: well conditioned).
+fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> [f64; 3] {
+    let det = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let d = det(m);
+    let mut out = [0.0; 3];
+    for (k, o) in out.iter_mut().enumerate() {
+        let mut a = m;
+        for i in 0..3 {
+            a[i][k] = r[i];
+        }
+        *o = det(a) / d;
+    }
+    out
+}
+
 /// The capsule oscillating at `freq` \[Hz\] with `amplitude` \[m/s\] for two periods, on
 /// cells `cell`, steps of `dt` \[s\].
 pub fn oscillating_capsule(
@@ -117,4 +167,32 @@ fn run(
         series,
         max_rel_diff: diff / scale,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The components of a known signal: a sin and a cos part, sampled at mid-steps.
+    #[test]
+    fn components_of_a_known_signal() {
+        let (f, dt): (f64, f64) = (30.0, 5e-4);
+        let steps = (2.0 / (f * dt)).round() as usize;
+        let w = 2.0 * PI * f;
+        let series = (0..steps)
+            .map(|k| {
+                let t = (k as f64 + 0.5) * dt;
+                (t, 3.0 * (w * t).sin() - 2.0 * (w * t).cos(), 0.5 * (w * t).cos())
+            })
+            .collect();
+        let b = BoxBalance {
+            cell: 1.0,
+            series,
+            max_rel_diff: 0.0,
+        };
+        let ((ss, sc), (bs, bc)) = b.components(f);
+        for (got, want) in [(ss, 3.0), (sc, -2.0), (bs, 0.0), (bc, 0.5)] {
+            assert!((got - want).abs() < 1e-9, "{got} {want}");
+        }
+    }
 }

@@ -223,12 +223,17 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
          period, over the largest force; and, as a closed-form check of both, capsule, tube and liquid \
          accelerating together (2 m/s^2): both must give rho V A. Target: the oscillating difference \
          within 1 % at the capsule's resolution (2 mm cells).\n\n\
-         | cell [mm] | largest surface force [N] (half domain) | largest difference / largest force | rigid: surface / rho V A - 1 | rigid: box / rho V A - 1 | time |\n|---|---|---|---|---|---|"
+         The two forces are also split into their parts in phase with the velocity (the drag, what \
+         moves the capsule) and with the acceleration (inertial; the coupled model carries it through \
+         its added mass from the unit-acceleration solve, not through this force).\n\n\
+         | cell [mm] | largest surface force [N] (half domain) | largest difference / largest force | drag part: surface / box [mN] | inertial part: surface / box [mN] | rigid: surface / rho V A - 1 | rigid: box / rho V A - 1 | time |\n|---|---|---|---|---|---|---|---|"
     );
     let p = TubeProblem::baseline(0.05, 0.3);
     let half_v = 0.5 * p.shape().volume();
     let cells: &[f64] = if quick { &[2e-3] } else { &[2e-3, 1e-3] };
     let mut at_capsule = f64::NAN;
+    // per grid: (cell, max difference, drag parts, inertial parts)
+    let mut parts: Vec<(f64, f64, (f64, f64), (f64, f64))> = Vec::new();
     for &h in cells {
         let t = std::time::Instant::now();
         let osc = coupling::box_balance::oscillating_capsule(h, 30.0, 0.02, 5e-4)
@@ -240,11 +245,16 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
         let peak = osc.series[osc.series.len() / 2..]
             .iter()
             .fold(0.0f64, |m, x| m.max(x.1.abs()));
+        let ((s_drag, s_inertial), (b_drag, b_inertial)) = osc.components(30.0);
         let _ = writeln!(
             s,
-            "| {} | {peak:.4e} | {:.2} % | {:+.2} % | {:+.2} % | {:.0} s |",
+            "| {} | {peak:.4e} | {:.2} % | {:.3} / {:.3} | {:.3} / {:.3} | {:+.2} % | {:+.2} % | {:.0} s |",
             1e3 * h,
             100.0 * osc.max_rel_diff,
+            1e3 * s_drag,
+            1e3 * b_drag,
+            1e3 * s_inertial,
+            1e3 * b_inertial,
             100.0 * (fs / want - 1.0),
             100.0 * (fb / want - 1.0),
             t.elapsed().as_secs_f64()
@@ -252,8 +262,42 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
         if h == 2e-3 {
             at_capsule = osc.max_rel_diff;
         }
+        parts.push((h, osc.max_rel_diff, (s_drag, b_drag), (s_inertial, b_inertial)));
     }
     let _ = writeln!(s);
+    if let [(h0, d0, drag0, in0), (h1, d1, drag1, in1)] = parts[..] {
+        // second-order extrapolation of the inertial parts to zero cell size
+        let extrapolate = |a: f64, b: f64| b + (b - a) / ((h0 / h1).powi(2) - 1.0);
+        let (ls, lb) = (extrapolate(in0.0, in1.0), extrapolate(in0.1, in1.1));
+        let _ = writeln!(
+            s,
+            "**Reading.** The rigid case checks both estimates against the closed form rho V A. In \
+             the oscillating run the two differ by {:.1} % of the force at {} mm and {:.1} % at {} mm \
+             (a factor {:.1} per halving: they converge to each other). The difference is the \
+             inertial part: extrapolated at second order both tend to the same limit ({:.3} mN from \
+             the surface, {:.3} mN from the box), which the surface integral misses by {:+.0} % at \
+             {} mm and the box by {:+.0} % (the 30 Hz Stokes layer, sqrt(2 nu / omega) = 1.7 mm, is \
+             thinner than a 2 mm cell). The drag parts agree far better: surface / box - 1 = {:+.1} % \
+             at {} mm, {:+.1} % at {} mm, each within {:.1} % of its value on the other grid. What \
+             moves the capsule is the drag; the inertial part enters the coupled model through the \
+             added mass of the unit-acceleration solve (`capsule-added-mass`), not through this force.\n",
+            100.0 * d0,
+            1e3 * h0,
+            100.0 * d1,
+            1e3 * h1,
+            d0 / d1,
+            1e3 * ls,
+            1e3 * lb,
+            100.0 * (in0.0 / ls - 1.0),
+            1e3 * h0,
+            100.0 * (in0.1 / lb - 1.0),
+            100.0 * (drag0.0 / drag0.1 - 1.0),
+            1e3 * h0,
+            100.0 * (drag1.0 / drag1.1 - 1.0),
+            1e3 * h1,
+            100.0 * (drag0.0 / drag1.0 - 1.0).abs().max((drag0.1 / drag1.1 - 1.0).abs()),
+        );
+    }
     s.check(
         "box-balance",
         "largest abs(F_box - F_surface) / largest F_surface, 30 Hz, 2 mm cells".to_string(),
