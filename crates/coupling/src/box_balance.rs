@@ -182,7 +182,11 @@ mod tests {
         let series = (0..steps)
             .map(|k| {
                 let t = (k as f64 + 0.5) * dt;
-                (t, 3.0 * (w * t).sin() - 2.0 * (w * t).cos(), 0.5 * (w * t).cos())
+                (
+                    t,
+                    3.0 * (w * t).sin() - 2.0 * (w * t).cos(),
+                    0.5 * (w * t).cos(),
+                )
             })
             .collect();
         let b = BoxBalance {

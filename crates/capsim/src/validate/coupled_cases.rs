@@ -262,7 +262,12 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
         if h == 2e-3 {
             at_capsule = osc.max_rel_diff;
         }
-        parts.push((h, osc.max_rel_diff, (s_drag, b_drag), (s_inertial, b_inertial)));
+        parts.push((
+            h,
+            osc.max_rel_diff,
+            (s_drag, b_drag),
+            (s_inertial, b_inertial),
+        ));
     }
     let _ = writeln!(s);
     if let [(h0, d0, drag0, in0), (h1, d1, drag1, in1)] = parts[..] {
@@ -278,9 +283,13 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
              the surface, {:.3} mN from the box), which the surface integral misses by {:+.0} % at \
              {} mm and the box by {:+.0} % (the 30 Hz Stokes layer, sqrt(2 nu / omega) = 1.7 mm, is \
              thinner than a 2 mm cell). The drag parts agree far better: surface / box - 1 = {:+.1} % \
-             at {} mm, {:+.1} % at {} mm, each within {:.1} % of its value on the other grid. What \
-             moves the capsule is the drag; the inertial part enters the coupled model through the \
-             added mass of the unit-acceleration solve (`capsule-added-mass`), not through this force.\n",
+             at {} mm, {:+.1} % at {} mm, each within {:.1} % of its value on the other grid. The \
+             coupled model takes its force from the surface integral (plus the added mass's \
+             implicit correction within a coupling interval), so at 2 mm its inertial part is \
+             low by the figure above: it integrates to nothing over a cycle of periodic motion, \
+             but it shapes the motion within one (the impacts), and the 1 % target needs finer \
+             cells near the capsule. The drag, what moves the capsule on average, is good to a \
+             few per cent.\n",
             100.0 * d0,
             1e3 * h0,
             100.0 * d1,
