@@ -232,8 +232,9 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
     let half_v = 0.5 * p.shape().volume();
     let cells: &[f64] = if quick { &[2e-3] } else { &[2e-3, 1e-3] };
     let mut at_capsule = f64::NAN;
-    // per grid: (cell, max difference, drag parts, inertial parts)
-    let mut parts: Vec<(f64, f64, (f64, f64), (f64, f64))> = Vec::new();
+    // per grid: (cell, max difference, drag parts, inertial parts), (surface, box) each
+    type Parts = (f64, f64, (f64, f64), (f64, f64));
+    let mut parts: Vec<Parts> = Vec::new();
     for &h in cells {
         let t = std::time::Instant::now();
         let osc = coupling::box_balance::oscillating_capsule(h, 30.0, 0.02, 5e-4)
