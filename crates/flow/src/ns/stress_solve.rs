@@ -17,6 +17,7 @@ use super::{FlowError, Solver};
 use crate::grid::bc::Bc;
 use crate::grid::FaceFields;
 use crate::solve::krylov::{self, Jacobi};
+use rayon::prelude::*;
 
 /// The implicit viscous solve's vectors, kept between steps (contents unspecified).
 #[derive(Debug, Default)]
@@ -26,6 +27,9 @@ pub(crate) struct StressScratch {
     inv_d: Vec<f64>,
     diag: FaceFields,
     res: FaceFields,
+    /// Per component, per face: the viscosities of the stress operator
+    /// ([`Solver::face_viscosities`]), fixed over a solve.
+    mus: [Vec<[f64; 6]>; 3],
     /// The operator's own buffers: it runs through `Fn` (the Krylov trait), hence
     /// the lock (uncontended: one application at a time).
     op: std::sync::Mutex<OpBuffers>,
@@ -86,7 +90,7 @@ impl Solver {
         bcs: &[Bc; 6],
         with_rho: bool,
         rho: &FaceFields,
-        mu: &Padded,
+        mus: &[Vec<[f64; 6]>; 3],
         dt: f64,
         pv: &mut [Padded; 3],
         out: &mut FaceFields,
@@ -109,7 +113,7 @@ impl Solver {
             } else {
                 0.0
             };
-            *o = r - dt * self.stress_divergence(pv, mu, a, ii, with_rho);
+            *o = r - dt * self.stress_divergence_with(pv, &mus[a][f], a, ii, with_rho);
         });
     }
 
@@ -146,12 +150,32 @@ impl Solver {
             inv_d,
             diag,
             res,
+            mus,
             op: bufs,
         } = sc;
+        // the operator's viscosities, once for the whole solve
+        for (a, m) in mus.iter_mut().enumerate() {
+            m.clear();
+            if a < dims {
+                let mut nf = n;
+                nf[a] += 1;
+                m.resize(nf[0] * nf[1] * nf[2], [0.0; 6]);
+                m.par_chunks_mut(nf[0])
+                    .with_min_len(crate::solve::par::min_rows(nf[0]))
+                    .enumerate()
+                    .for_each(|(row, out)| {
+                        let (j, k) = (row % nf[1], row / nf[1]);
+                        for (i, o) in out.iter_mut().enumerate() {
+                            *o = self.face_viscosities(mu, a, [i as isize, j as isize, k as isize]);
+                        }
+                    });
+            }
+        }
+        let mus = &*mus;
         // r = rho w - A(w) = dt S(w) with the real boundary conditions
         {
             let b = bufs.get_mut().unwrap_or_else(|e| e.into_inner());
-            self.apply_stress(w, &self.bc, false, rho, mu, dt, &mut b.pv, res);
+            self.apply_stress(w, &self.bc, false, rho, mus, dt, &mut b.pv, res);
         }
         flatten_into(res, r, |v| -v);
         // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
@@ -190,7 +214,7 @@ impl Solver {
             let mut guard = bufs.lock().unwrap_or_else(|e| e.into_inner());
             let OpBuffers { u, out: o, pv } = &mut *guard;
             unflatten_into(q, w, u);
-            self.apply_stress(u, &hom, true, rho, mu, dt, pv, o);
+            self.apply_stress(u, &hom, true, rho, mus, dt, pv, o);
             for (d, s) in out.iter_mut().zip(faces(o)) {
                 *d = s;
             }

@@ -254,11 +254,60 @@ impl Solver {
         idx: [isize; 3],
         homogeneous: bool,
     ) -> f64 {
+        let mus = self.face_viscosities(mu, a, idx);
+        self.stress_divergence_with(v, &mus, a, idx, homogeneous)
+    }
+
+    /// The viscosities [`Solver::stress_divergence`] uses at face idx of component a:
+    /// the cells above and below along a, then for each other axis b in turn the edge
+    /// viscosities at +1/2 e_b and -1/2 e_b ([`edge_viscosity`] of four cells).
+    /// The implicit solve computes them once per solve instead of once per operator
+    /// application.
+    pub(super) fn face_viscosities(&self, mu: &Padded, a: usize, idx: [isize; 3]) -> [f64; 6] {
+        let cell = |d: [isize; 3]| mu.at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        let mut e_a = [0isize; 3];
+        e_a[a] = 1;
+        let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
+        let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
+        let mut out = [0.0; 6];
+        out[0] = cell([0; 3]);
+        out[1] = cell(neg(e_a));
+        let mut k = 2;
+        for b in (0..self.dims()).filter(|&b| b != a) {
+            let mut e_b = [0isize; 3];
+            e_b[b] = 1;
+            // edge at +1/2 e_b: cells idx, idx - e_a, idx + e_b, idx + e_b - e_a
+            out[k] = edge_viscosity([
+                cell([0; 3]),
+                cell(neg(e_a)),
+                cell(e_b),
+                cell(add(e_b, neg(e_a))),
+            ]);
+            out[k + 1] = edge_viscosity([
+                cell([0; 3]),
+                cell(neg(e_a)),
+                cell(neg(e_b)),
+                cell(add(neg(e_b), neg(e_a))),
+            ]);
+            k += 2;
+        }
+        out
+    }
+
+    /// [`Solver::stress_divergence`] with its viscosities given
+    /// ([`Solver::face_viscosities`]).
+    pub(super) fn stress_divergence_with(
+        &self,
+        v: &[Padded],
+        mus: &[f64; 6],
+        a: usize,
+        idx: [isize; 3],
+        homogeneous: bool,
+    ) -> f64 {
         let h = self.grid.h;
         let ua = |d: [isize; 3]| v[a].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
         let mut e_a = [0isize; 3];
         e_a[a] = 1;
-        let cell = |d: [isize; 3]| mu.at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
         let u0 = ua([0; 3]);
         // (gradient of u_a towards the + and - neighbour along b, half the spacing sum)
         let cross = self.embedded.as_ref().and_then(|e| {
@@ -289,7 +338,8 @@ impl Solver {
         };
         // normal stress: cells idx (high) and idx - e_a (low)
         let (gp, gm, span) = one_sided(a);
-        let mut s = (2.0 * cell([0; 3]) * gp - 2.0 * cell([-e_a[0], -e_a[1], -e_a[2]]) * gm) / span;
+        let mut s = (2.0 * mus[0] * gp - 2.0 * mus[1] * gm) / span;
+        let mut k = 2;
         for b in 0..self.dims() {
             if b == a {
                 continue;
@@ -299,19 +349,8 @@ impl Solver {
             let ub = |d: [isize; 3]| v[b].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
             let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
             let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
-            // edge at +1/2 e_b: cells idx, idx - e_a, idx + e_b, idx + e_b - e_a
-            let mu_hi = edge_viscosity([
-                cell([0; 3]),
-                cell(neg(e_a)),
-                cell(e_b),
-                cell(add(e_b, neg(e_a))),
-            ]);
-            let mu_lo = edge_viscosity([
-                cell([0; 3]),
-                cell(neg(e_a)),
-                cell(neg(e_b)),
-                cell(add(neg(e_b), neg(e_a))),
-            ]);
+            let (mu_hi, mu_lo) = (mus[k], mus[k + 1]);
+            k += 2;
             let (gp, gm, span) = one_sided(b);
             let hi = gp + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
             let lo = gm + (ub([0; 3]) - ub(neg(e_a))) / h;
