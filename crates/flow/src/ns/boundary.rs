@@ -22,9 +22,26 @@ impl Solver {
         a: usize,
         idx: [isize; 3],
     ) -> f64 {
+        let (f, side) = self.vel_source(bcs, a, idx);
+        let val = Self::comp(v, a)[f];
+        match side {
+            Some(side) => bcs[side].tangential_ghost(a, val),
+            None => val,
+        }
+    }
+
+    /// Where [`Solver::vel_at_bc`] takes its value: the face of component a it reads,
+    /// and the side whose tangential ghost rule applies to it (None: the value itself).
+    /// Depends on `bcs` only through which sides are periodic.
+    pub(crate) fn vel_source(
+        &self,
+        bcs: &[Bc; 6],
+        a: usize,
+        idx: [isize; 3],
+    ) -> (usize, Option<usize>) {
         let n = self.n();
         let mut q = [0usize; 3];
-        let mut ghost: Option<(usize, usize)> = None; // (side, interior-mirrored index)
+        let mut ghost: Option<usize> = None; // the side whose ghost rule applies
         for b in 0..3 {
             // Along a periodic normal the last face is a copy of the first: wrap to
             // it, so that operators applied to vectors whose copies are not synced
@@ -53,14 +70,10 @@ impl Solver {
                 };
             } else {
                 q[b] = if x < 0 { 0 } else { (m - 1) as usize };
-                ghost = Some((side, b));
+                ghost = Some(side);
             }
         }
-        let val = Self::comp(v, a)[Self::fi(&n, a, q)];
-        match ghost {
-            Some((side, _)) => bcs[side].tangential_ghost(a, val),
-            None => val,
-        }
+        (Self::fi(&n, a, q), ghost)
     }
 
     /// The boundary conditions with every prescribed velocity set to zero.

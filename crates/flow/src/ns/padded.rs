@@ -1,6 +1,9 @@
 //! Fields copied with ghost layers, so that the two-phase stencils (momentum fluxes,
 //! stress operator) index them without branching on the boundary.
 
+/// [`Padded::plan`]'s mark for a value read as it is (no ghost rule).
+pub(super) const NO_SIDE: u8 = u8::MAX;
+
 /// A face or cell field copied with two ghost layers in each direction of the grid
 /// (none across a 2-D grid), so that the stencils index it without branching.
 #[derive(Debug, Default)]
@@ -81,6 +84,97 @@ impl Padded {
                 );
             }
         }
+        self.size = size;
+        self.ghost = ghost;
+    }
+
+    /// The sources of the values [`Padded::refill`] fetches (those it does not copy
+    /// row by row), in its order: the face index to read and the side whose ghost rule
+    /// applies (`NO_SIDE`: none), as `source` gives them. With the plan, a refill of a
+    /// field of the same layout needs no index arithmetic per ghost
+    /// ([`Padded::refill_planned`]).
+    pub(super) fn plan(
+        extent: [usize; 3],
+        two_d: bool,
+        direct: [usize; 3],
+        source: impl Fn([isize; 3]) -> (usize, Option<usize>),
+        plan: &mut Vec<(u32, u8)>,
+    ) {
+        plan.clear();
+        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
+        let size = [
+            extent[0] + 2 * ghost[0] as usize,
+            extent[1] + 2 * ghost[1] as usize,
+            extent[2] + 2 * ghost[2] as usize,
+        ];
+        let g0 = ghost[0] as usize;
+        let mut push = |q: [isize; 3]| {
+            let (f, side) = source(q);
+            plan.push((f as u32, side.map_or(NO_SIDE, |s| s as u8)));
+        };
+        for k in 0..size[2] {
+            let kk = k as isize - ghost[2];
+            for j in 0..size[1] {
+                let jj = j as isize - ghost[1];
+                let inside =
+                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
+                if !inside {
+                    (0..size[0]).for_each(|i| push([i as isize - ghost[0], jj, kk]));
+                    continue;
+                }
+                (0..g0).for_each(|i| push([i as isize - ghost[0], jj, kk]));
+                (g0 + direct[0]..size[0]).for_each(|i| push([i as isize - ghost[0], jj, kk]));
+            }
+        }
+    }
+
+    /// [`Padded::refill`] with the fetched values from a [`Padded::plan`]: each is
+    /// `values[f]`, or `ghost(side, values[f])` where the plan names a side.
+    pub(super) fn refill_planned(
+        &mut self,
+        extent: [usize; 3],
+        two_d: bool,
+        values: &[f64],
+        direct: [usize; 3],
+        plan: &[(u32, u8)],
+        ghost_rule: impl Fn(usize, f64) -> f64,
+    ) {
+        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
+        let size = [
+            extent[0] + 2 * ghost[0] as usize,
+            extent[1] + 2 * ghost[1] as usize,
+            extent[2] + 2 * ghost[2] as usize,
+        ];
+        let g0 = ghost[0] as usize;
+        let fetch = |&(f, side): &(u32, u8)| {
+            let v = values[f as usize];
+            if side == NO_SIDE {
+                v
+            } else {
+                ghost_rule(side as usize, v)
+            }
+        };
+        let mut next = plan.iter();
+        let data = &mut self.data;
+        data.clear();
+        data.reserve(size[0] * size[1] * size[2]);
+        for k in 0..size[2] {
+            let kk = k as isize - ghost[2];
+            for j in 0..size[1] {
+                let jj = j as isize - ghost[1];
+                let inside =
+                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
+                if !inside {
+                    data.extend(next.by_ref().take(size[0]).map(fetch));
+                    continue;
+                }
+                let row = extent[0] * (jj as usize + extent[1] * kk as usize);
+                data.extend(next.by_ref().take(g0).map(fetch));
+                data.extend_from_slice(&values[row..row + direct[0]]);
+                data.extend(next.by_ref().take(size[0] - g0 - direct[0]).map(fetch));
+            }
+        }
+        assert!(next.next().is_none(), "a plan for another layout");
         self.size = size;
         self.ghost = ghost;
     }

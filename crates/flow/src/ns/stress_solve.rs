@@ -30,6 +30,8 @@ pub(crate) struct StressScratch {
     /// Per component, per face: the viscosities of the stress operator
     /// ([`Solver::face_viscosities`]), fixed over a solve.
     mus: [Vec<[f64; 6]>; 3],
+    /// Per component: where each ghost of its padding comes from ([`Padded::plan`]).
+    plans: [Vec<(u32, u8)>; 3],
     /// The operator's own buffers: it runs through `Fn` (the Krylov trait), hence
     /// the lock (uncontended: one application at a time).
     op: std::sync::Mutex<OpBuffers>,
@@ -91,6 +93,7 @@ impl Solver {
         with_rho: bool,
         rho: &FaceFields,
         mus: &[Vec<[f64; 6]>; 3],
+        plans: &[Vec<(u32, u8)>; 3],
         dt: f64,
         pv: &mut [Padded; 3],
         out: &mut FaceFields,
@@ -98,7 +101,15 @@ impl Solver {
         let n = self.n();
         let dims = self.dims();
         for (a, p) in pv.iter_mut().enumerate().take(dims) {
-            self.padded_velocity_into(bcs, u, a, p);
+            let (extent, direct) = self.padding_layout(bcs, a);
+            p.refill_planned(
+                extent,
+                self.grid.is_2d(),
+                Self::comp(u, a),
+                direct,
+                &plans[a],
+                |side, v| bcs[side].tangential_ghost(a, v),
+            );
         }
         let pv = &pv[..dims];
         fill_like(out, u, 0.0);
@@ -151,6 +162,7 @@ impl Solver {
             diag,
             res,
             mus,
+            plans,
             op: bufs,
         } = sc;
         // the operator's viscosities, once for the whole solve
@@ -172,10 +184,23 @@ impl Solver {
             }
         }
         let mus = &*mus;
+        // the paddings' ghost sources (the same for the real and the homogeneous
+        // conditions: they differ in values, not in which sides are periodic)
+        for (a, plan) in plans.iter_mut().enumerate().take(dims) {
+            let (extent, direct) = self.padding_layout(&self.bc, a);
+            Padded::plan(
+                extent,
+                self.grid.is_2d(),
+                direct,
+                |q| self.vel_source(&self.bc, a, q),
+                plan,
+            );
+        }
+        let plans = &*plans;
         // r = rho w - A(w) = dt S(w) with the real boundary conditions
         {
             let b = bufs.get_mut().unwrap_or_else(|e| e.into_inner());
-            self.apply_stress(w, &self.bc, false, rho, mus, dt, &mut b.pv, res);
+            self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, &mut b.pv, res);
         }
         flatten_into(res, r, |v| -v);
         // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
@@ -214,7 +239,7 @@ impl Solver {
             let mut guard = bufs.lock().unwrap_or_else(|e| e.into_inner());
             let OpBuffers { u, out: o, pv } = &mut *guard;
             unflatten_into(q, w, u);
-            self.apply_stress(u, &hom, true, rho, mus, dt, pv, o);
+            self.apply_stress(u, &hom, true, rho, mus, plans, dt, pv, o);
             for (d, s) in out.iter_mut().zip(faces(o)) {
                 *d = s;
             }

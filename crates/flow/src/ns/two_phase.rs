@@ -171,6 +171,23 @@ impl Solver {
         p
     }
 
+    /// The padding of component a: its extent and the part copied row by row (along a
+    /// periodic normal the last face is read as the first, so it is fetched).
+    pub(super) fn padding_layout(
+        &self,
+        bcs: &[crate::grid::bc::Bc; 6],
+        a: usize,
+    ) -> ([usize; 3], [usize; 3]) {
+        let n = self.n();
+        let mut extent = n;
+        extent[a] += 1;
+        let mut direct = n;
+        if bcs[2 * a + 1] != crate::grid::bc::Bc::Periodic {
+            direct[a] += 1;
+        }
+        (extent, direct)
+    }
+
     /// [`Solver::padded_velocity`] into `p`'s storage.
     pub(super) fn padded_velocity_into(
         &self,
@@ -179,14 +196,7 @@ impl Solver {
         a: usize,
         p: &mut Padded,
     ) {
-        let n = self.n();
-        let mut extent = n;
-        extent[a] += 1;
-        // along a periodic normal the last face is read as the first
-        let mut direct = n;
-        if bcs[2 * a + 1] != crate::grid::bc::Bc::Periodic {
-            direct[a] += 1;
-        }
+        let (extent, direct) = self.padding_layout(bcs, a);
         p.refill(extent, self.grid.is_2d(), Self::comp(v, a), direct, |q| {
             self.vel_at_bc(bcs, v, a, q)
         });
@@ -725,6 +735,34 @@ mod tests {
                     let want = Padded::new(e, g.is_2d(), |q| s.vel_at_bc(&bc, &v, a, q));
                     let got = s.padded_velocity(&bc, &v, a);
                     assert_eq!(want.size, got.size);
+                    // and from a ghost plan, as the implicit stress solve pads
+                    let (extent, direct) = s.padding_layout(&bc, a);
+                    let mut plan = Vec::new();
+                    Padded::plan(
+                        extent,
+                        g.is_2d(),
+                        direct,
+                        |q| s.vel_source(&bc, a, q),
+                        &mut plan,
+                    );
+                    let mut planned = Padded::default();
+                    planned.refill_planned(
+                        extent,
+                        g.is_2d(),
+                        Solver::comp(&v, a),
+                        direct,
+                        &plan,
+                        |side, x| bc[side].tangential_ghost(a, x),
+                    );
+                    assert!(
+                        want.data
+                            .iter()
+                            .zip(&planned.data)
+                            .all(|(p, q)| p.to_bits() == q.to_bits())
+                            && want.data.len() == planned.data.len(),
+                        "planned: component {a}, periodic x {periodic_x}, 2-D {}",
+                        g.is_2d()
+                    );
                     let same = want
                         .data
                         .iter()
