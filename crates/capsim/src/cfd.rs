@@ -8,7 +8,7 @@ use capsule::fluid::{FluidModel, ShellMotion};
 use coupling::CfdFluid;
 use std::fmt::Write as _;
 
-/// Resident memory of this process [bytes] (Linux; None elsewhere).
+/// Resident memory of this process \[bytes\] (Linux; None elsewhere).
 fn resident_bytes() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/statm").ok()?;
     let pages: f64 = s.split_whitespace().nth(1)?.parse().ok()?;

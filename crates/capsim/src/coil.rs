@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The paper's measured force at y_c = 10 mm [N].
+/// The paper's measured force at y_c = 10 mm \[N\].
 pub const PAPER_FORCE: f64 = 10.39e-3;
 
 /// Headline numbers of the coil report [N, m].

@@ -48,7 +48,7 @@ enum Command {
         /// or the folder holding it); the case comes from the checkpoint.
         #[arg(long, value_name = "PATH")]
         resume: Option<PathBuf>,
-        /// Stop after the first checkpoint at or after this time [s], as if killed
+        /// Stop after the first checkpoint at or after this time (in s), as if killed
         /// (for testing resumption).
         #[arg(long, hide = true)]
         stop_after: Option<f64>,

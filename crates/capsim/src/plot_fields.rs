@@ -40,7 +40,7 @@ fn liquid_colour(c: f64) -> RGBColor {
 
 const SOLID: RGBColor = RGBColor(170, 170, 170);
 
-/// Segments of the contour c = 1/2 through the cell centres [mm].
+/// Segments of the contour c = 1/2 through the cell centres \[mm\].
 fn interface(p: &MidPlane) -> Vec<[(f64, f64); 2]> {
     let (nx, ny, h) = (p.nx, p.ny, 1e3 * p.h);
     let c = |i: usize, j: usize| {
@@ -81,7 +81,7 @@ fn interface(p: &MidPlane) -> Vec<[(f64, f64); 2]> {
     out
 }
 
-/// Bilinear sample of a cell-centred field at (x, y) [m]; None in a solid or outside.
+/// Bilinear sample of a cell-centred field at (x, y) \[m\]; None in a solid or outside.
 fn sample(p: &MidPlane, f: &[f64], x: f64, y: f64) -> Option<f64> {
     let (gx, gy) = (x / p.h - 0.5, y / p.h - 0.5);
     if gx < 0.0 || gy < 0.0 || gx > (p.nx - 1) as f64 || gy > (p.ny - 1) as f64 {
@@ -105,7 +105,7 @@ fn sample(p: &MidPlane, f: &[f64], x: f64, y: f64) -> Option<f64> {
     )
 }
 
-/// Streamlines of the lab-frame velocity [mm], seeded every four cells, traced both
+/// Streamlines of the lab-frame velocity \[mm\], seeded every four cells, traced both
 /// ways in steps of half a cell.
 fn streamlines(p: &MidPlane) -> Vec<Vec<(f64, f64)>> {
     let mut out = Vec::new();

@@ -31,7 +31,7 @@
 //! film model uses.
 //!
 //! **On the grid.** [`eccentric_rod_on_grid`]: the two steady runs of
-//! [`crate::cases::bodies::rod_runs`] (rod moving; unit gradient) combined for zero net
+//! `cases::bodies::rod_runs` (rod moving; unit gradient) combined for zero net
 //! flux, as for the concentric rod.
 
 use crate::cases::bodies::rod_runs;
@@ -145,7 +145,7 @@ pub struct EccentricRod {
 /// The rod of `annulus` moving at U = 1 (mu = 1) inside the tube, off its axis by e
 /// along -y, on a grid of cells `h` (the cross-section with at least one cell of solid
 /// round the tube, counts multiples of 4; 4 periodic cells along the axis). The steady
-/// runs of [`crate::cases::bodies::rod_runs`] combined for the closed tube's zero net
+/// runs of `cases::bodies::rod_runs` combined for the closed tube's zero net
 /// flux.
 pub fn eccentric_rod_on_grid(annulus: EccentricAnnulus, h: f64) -> Result<EccentricRod, FlowError> {
     let EccentricAnnulus { a, b, e } = annulus;

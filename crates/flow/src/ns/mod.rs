@@ -22,6 +22,7 @@ mod padded;
 mod setup;
 mod single_phase;
 pub mod state;
+mod stress;
 mod stress_solve;
 pub mod two_phase;
 mod viscous;

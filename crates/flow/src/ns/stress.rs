@@ -1,0 +1,200 @@
+//! The variable-viscosity stress of the two-phase step, div(mu (grad u + grad u^T)) on
+//! the MAC grid: mu at cell centres for the normal stresses, the harmonic mean of the
+//! four cells around each edge for the shear stresses ([`super::edge_viscosity`]),
+//! Shortley-Weller differences across embedded walls; and the explicit step's limit
+//! from the operator's true diagonal. Used explicitly by the two-phase right-hand side
+//! and implicitly by `stress_solve`.
+
+use super::padded::Padded;
+use super::{edge_viscosity, Solver};
+
+impl Solver {
+    /// Divergence of the viscous stress mu (grad u + grad u^T), component a, face idx.
+    /// Where the face's stencil crosses an embedded surface, the derivatives of u_a
+    /// across it take the wall value at the wall's distance theta h (Shortley-Weller,
+    /// as in the single-phase operator): the wall value is the body's velocity, or 0
+    /// for the `homogeneous` operator of the implicit solve; the cross terms
+    /// d u_b / d x_a keep their regular differences.
+    pub(super) fn stress_divergence(
+        &self,
+        v: &[Padded],
+        mu: &Padded,
+        a: usize,
+        idx: [isize; 3],
+        homogeneous: bool,
+    ) -> f64 {
+        let mus = self.face_viscosities(mu, a, idx);
+        self.stress_divergence_with(v, &mus, a, idx, homogeneous)
+    }
+
+    /// The viscosities [`Solver::stress_divergence`] uses at face idx of component a:
+    /// the cells above and below along a, then for each other axis b in turn the edge
+    /// viscosities at +1/2 e_b and -1/2 e_b ([`edge_viscosity`] of four cells).
+    /// The implicit solve computes them once per solve instead of once per operator
+    /// application.
+    pub(super) fn face_viscosities(&self, mu: &Padded, a: usize, idx: [isize; 3]) -> [f64; 6] {
+        let cell = |d: [isize; 3]| mu.at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        let mut e_a = [0isize; 3];
+        e_a[a] = 1;
+        let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
+        let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
+        let mut out = [0.0; 6];
+        out[0] = cell([0; 3]);
+        out[1] = cell(neg(e_a));
+        let mut k = 2;
+        for b in (0..self.dims()).filter(|&b| b != a) {
+            let mut e_b = [0isize; 3];
+            e_b[b] = 1;
+            // edge at +1/2 e_b: cells idx, idx - e_a, idx + e_b, idx + e_b - e_a
+            out[k] = edge_viscosity([
+                cell([0; 3]),
+                cell(neg(e_a)),
+                cell(e_b),
+                cell(add(e_b, neg(e_a))),
+            ]);
+            out[k + 1] = edge_viscosity([
+                cell([0; 3]),
+                cell(neg(e_a)),
+                cell(neg(e_b)),
+                cell(add(neg(e_b), neg(e_a))),
+            ]);
+            k += 2;
+        }
+        out
+    }
+
+    /// [`Solver::stress_divergence`] with its viscosities given
+    /// ([`Solver::face_viscosities`]).
+    pub(super) fn stress_divergence_with(
+        &self,
+        v: &[Padded],
+        mus: &[f64; 6],
+        a: usize,
+        idx: [isize; 3],
+        homogeneous: bool,
+    ) -> f64 {
+        let h = self.grid.h;
+        let ua = |d: [isize; 3]| v[a].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+        let mut e_a = [0isize; 3];
+        e_a[a] = 1;
+        let u0 = ua([0; 3]);
+        // (gradient of u_a towards the + and - neighbour along b, half the spacing sum)
+        let cross = self.embedded.as_ref().and_then(|e| {
+            let n = self.n();
+            let f = Self::fi(&n, a, [idx[0] as usize, idx[1] as usize, idx[2] as usize]);
+            let slot = e.crossing_index[a][f];
+            (slot != u32::MAX).then(|| (e, &e.crossings[slot as usize]))
+        });
+        let one_sided = |b: usize| -> (f64, f64, f64) {
+            let mut e_b = [0isize; 3];
+            e_b[b] = 1;
+            let mut side = [(ua(e_b), h), (ua([-e_b[0], -e_b[1], -e_b[2]]), h)];
+            if let Some((e, c)) = cross {
+                for (si, sd) in side.iter_mut().enumerate() {
+                    let (theta, body) = c[2 * b + si];
+                    if theta.is_finite() {
+                        let wall = if homogeneous {
+                            0.0
+                        } else {
+                            e.bodies[body].velocity[a]
+                        };
+                        *sd = (wall, theta * h);
+                    }
+                }
+            }
+            let ((up, dp), (um, dm)) = (side[0], side[1]);
+            ((up - u0) / dp, (u0 - um) / dm, 0.5 * (dp + dm))
+        };
+        // normal stress: cells idx (high) and idx - e_a (low)
+        let (gp, gm, span) = one_sided(a);
+        let mut s = (2.0 * mus[0] * gp - 2.0 * mus[1] * gm) / span;
+        let mut k = 2;
+        for b in 0..self.dims() {
+            if b == a {
+                continue;
+            }
+            let mut e_b = [0isize; 3];
+            e_b[b] = 1;
+            let ub = |d: [isize; 3]| v[b].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
+            let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
+            let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
+            let (mu_hi, mu_lo) = (mus[k], mus[k + 1]);
+            k += 2;
+            let (gp, gm, span) = one_sided(b);
+            let hi = gp + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
+            let lo = gm + (ub([0; 3]) - ub(neg(e_a))) / h;
+            s += (mu_hi * hi - mu_lo * lo) / span;
+        }
+        s
+    }
+
+    /// Largest diagonal coefficient of the explicit stress operator over the unknown
+    /// faces: for component a at face f,
+    ///
+    ///   D_f = [2 (mu_hi + mu_lo) + sum_{b != a} (mu_e+ + mu_e-)] / (rho_f h^2),
+    ///
+    /// with the cell viscosities on both sides along a and the edge viscosities
+    /// ([`edge_viscosity`] of four cells) along every other axis b, as [`Solver::stress_divergence`] uses
+    /// them. Forward Euler on du/dt = -D u is stable for dt <= 1 / D (Gershgorin: the
+    /// off-diagonal sum equals the diagonal), so the explicit step must respect
+    /// 1 / max D_f. With constant viscosity this is (2 d + 2) nu / h^2; next to an
+    /// interface at a large density ratio the edge viscosity of the liquid divided by a
+    /// gas face density makes it far larger than any face's own mu / rho (the reason
+    /// for the gas-side velocity spikes of Hysing's test case 2). Shortley-Weller walls
+    /// (theta < 1) raise the true diagonal further; they are not included (use implicit
+    /// viscosity with embedded bodies).
+    pub(crate) fn stress_rate(&self) -> f64 {
+        let Some(tp) = &self.two_phase else {
+            return 0.0;
+        };
+        let n = self.n();
+        let dims = self.dims();
+        let h2 = self.grid.h * self.grid.h;
+        let material = &self.material;
+        let cell_mu = |q: [isize; 3]| {
+            let mut c = [0usize; 3];
+            for b in 0..3 {
+                let m = n[b] as isize;
+                c[b] = if self.bc[2 * b] == crate::grid::bc::Bc::Periodic {
+                    q[b].rem_euclid(m) as usize
+                } else {
+                    q[b].clamp(0, m - 1) as usize
+                };
+            }
+            tp.viscosity(material[self.grid.c(c[0], c[1], c[2])])
+        };
+        let mut rate = 0.0f64;
+        for a in 0..dims {
+            let mut nf = n;
+            nf[a] += 1;
+            let rho = Self::comp(&self.face_rho, a);
+            for k in 0..nf[2] {
+                for j in 0..nf[1] {
+                    for i in 0..nf[0] {
+                        let idx = [i, j, k];
+                        let f = Self::fi(&n, a, idx);
+                        if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
+                            continue;
+                        }
+                        let q = [i as isize, j as isize, k as isize];
+                        let at = |d: [isize; 3]| cell_mu([q[0] + d[0], q[1] + d[1], q[2] + d[2]]);
+                        let mut ea = [0isize; 3];
+                        ea[a] = -1;
+                        let mut sum = 2.0 * (at([0; 3]) + at(ea));
+                        for b in (0..dims).filter(|&b| b != a) {
+                            for s in [1isize, -1] {
+                                let mut eb = [0isize; 3];
+                                eb[b] = s;
+                                let mut ebea = eb;
+                                ebea[a] = -1;
+                                sum += edge_viscosity([at([0; 3]), at(ea), at(eb), at(ebea)]);
+                            }
+                        }
+                        rate = rate.max(sum / (rho[f] * h2));
+                    }
+                }
+            }
+        }
+        rate
+    }
+}
