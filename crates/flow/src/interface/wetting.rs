@@ -69,6 +69,25 @@ pub(crate) struct WettingScratch {
     tangents: Vec<Option<Tangent>>,
     updates: Vec<(usize, f64)>,
     moves: Vec<(usize, usize, f64)>,
+    /// The neighbourhood within RADIUS, nearest first (see `nearest_contact`).
+    offsets: Vec<[isize; 3]>,
+}
+
+/// The offsets of the (2 RADIUS + 1)^d neighbourhood sorted by distance, those at the
+/// same distance in the order of a loop over dk, dj, di (the stable sort keeps it):
+/// the first offset that hits is the nearest, and among equally near ones the first
+/// of that loop.
+fn offsets_by_distance(two_d: bool, out: &mut Vec<[isize; 3]>) {
+    out.clear();
+    let rz = if two_d { 0 } else { RADIUS };
+    for dk in -rz..=rz {
+        for dj in -RADIUS..=RADIUS {
+            for di in -RADIUS..=RADIUS {
+                out.push([di, dj, dk]);
+            }
+        }
+    }
+    out.sort_by_key(|d| d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
 /// [`refresh`] with the vectors of `sc` (no allocation once they are sized).
@@ -91,7 +110,13 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         tangents,
         updates,
         moves,
+        offsets,
     } = sc;
+    let (rz, side) = (if two_d { 0 } else { RADIUS }, 2 * RADIUS + 1);
+    if offsets.len() != (side * side * (2 * rz + 1)) as usize {
+        offsets_by_distance(two_d, offsets);
+    }
+    let offsets = &*offsets;
     c0.clear();
     c0.extend_from_slice(&vof.c);
     let c0 = &*c0;
@@ -147,26 +172,13 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         p
     };
     // the tangent and body of the nearest interfacial near-wall cell within RADIUS
+    // (nearest first: the first hit is the one a full scan keeping the strictly nearer
+    // would keep)
     let mut nearest_contact = |ii: [isize; 3]| -> Tangent {
-        let mut best: Option<(f64, usize)> = None;
-        let rz = if two_d { 0 } else { RADIUS };
-        for dk in -rz..=rz {
-            for dj in -RADIUS..=RADIUS {
-                for di in -RADIUS..=RADIUS {
-                    let Some(q) = index([ii[0] + di, ii[1] + dj, ii[2] + dk]) else {
-                        continue;
-                    };
-                    if tangent_of(q).is_none() {
-                        continue;
-                    }
-                    let r2 = (di * di + dj * dj + dk * dk) as f64;
-                    if best.is_none_or(|(r, _)| r2 < r) {
-                        best = Some((r2, q));
-                    }
-                }
-            }
-        }
-        best.and_then(|(_, q)| tangent_of(q))
+        offsets.iter().find_map(|d| {
+            let q = index([ii[0] + d[0], ii[1] + d[1], ii[2] + d[2]])?;
+            tangent_of(q)
+        })
     };
     updates.clear();
     for &(id, cs, b, lev) in &band.cells {
