@@ -36,6 +36,39 @@ def write(path, cls, obj, body):
         f.write(HEADER.format(cls=cls, obj=obj) + body)
 
 
+def numerics(d, alpha):
+    """fvSchemes and fvSolution shared by the interFoam cases (`alpha`: the solved
+    phase fraction's field name)."""
+    write(f"{d}/system/fvSchemes", "dictionary", "fvSchemes", """
+ddtSchemes { default Euler; }
+gradSchemes { default Gauss linear; }
+divSchemes
+{
+    div(rhoPhi,U) Gauss linearUpwind grad(U);
+    div(phi,alpha) Gauss vanLeer;
+    div(phirb,alpha) Gauss linear;
+    div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;
+}
+laplacianSchemes { default Gauss linear corrected; }
+interpolationSchemes { default linear; }
+snGradSchemes { default corrected; }
+""")
+    write(f"{d}/system/fvSolution", "dictionary", "fvSolution", f"""
+solvers
+{{
+    "{alpha}.*" {{ nAlphaCorr 2; nAlphaSubCycles 1; cAlpha 1; MULESCorr yes;
+        nLimiterIter 5; solver smoothSolver; smoother symGaussSeidel;
+        tolerance 1e-8; relTol 0; }}
+    "pcorr.*" {{ solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0; }}
+    p_rgh {{ solver PCG; preconditioner DIC; tolerance 1e-9; relTol 0.01; }}
+    p_rghFinal {{ $p_rgh; relTol 0; }}
+    "(U|UFinal)" {{ solver smoothSolver; smoother symGaussSeidel; tolerance 1e-8; relTol 0; }}
+}}
+PIMPLE {{ momentumPredictor yes; nOuterCorrectors 1; nCorrectors 3;
+         nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }}
+""")
+
+
 def case(n, d):
     m = 4 * n
     L = 4 * A
@@ -61,34 +94,7 @@ purgeWrite 0; writeFormat ascii; writePrecision 8; writeCompression off;
 timeFormat general; timePrecision 8; runTimeModifiable no;
 adjustTimeStep yes; maxCo 0.2; maxAlphaCo 0.2; maxDeltaT 1;
 """)
-    write(f"{d}/system/fvSchemes", "dictionary", "fvSchemes", """
-ddtSchemes { default Euler; }
-gradSchemes { default Gauss linear; }
-divSchemes
-{
-    div(rhoPhi,U) Gauss linearUpwind grad(U);
-    div(phi,alpha) Gauss vanLeer;
-    div(phirb,alpha) Gauss linear;
-    div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;
-}
-laplacianSchemes { default Gauss linear corrected; }
-interpolationSchemes { default linear; }
-snGradSchemes { default corrected; }
-""")
-    write(f"{d}/system/fvSolution", "dictionary", "fvSolution", """
-solvers
-{
-    "alpha.water.*" { nAlphaCorr 2; nAlphaSubCycles 1; cAlpha 1; MULESCorr yes;
-        nLimiterIter 5; solver smoothSolver; smoother symGaussSeidel;
-        tolerance 1e-8; relTol 0; }
-    "pcorr.*" { solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0; }
-    p_rgh { solver PCG; preconditioner DIC; tolerance 1e-9; relTol 0.01; }
-    p_rghFinal { $p_rgh; relTol 0; }
-    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-8; relTol 0; }
-}
-PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 3;
-         nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
-""")
+    numerics(d, "alpha.water")
     write(f"{d}/system/setFieldsDict", "dictionary", "setFieldsDict", f"""
 defaultFieldValues ( volScalarFieldValue alpha.water 0 );
 regions ( boxToCell {{ box (-1 -1 -1) ({A} {2 * A} 1);

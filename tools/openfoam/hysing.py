@@ -21,7 +21,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dambreak import BASHRC, read_alpha, write  # noqa: E402
+from dambreak import BASHRC, numerics, read_alpha, write  # noqa: E402
 
 RHO1, MU1, RHO2, MU2, SIGMA, G = 1000.0, 10.0, 100.0, 1.0, 24.5, 0.98
 T_END = 3.0
@@ -60,34 +60,7 @@ purgeWrite 0; writeFormat ascii; writePrecision 8; writeCompression off;
 timeFormat general; timePrecision 8; runTimeModifiable no;
 adjustTimeStep yes; maxCo 0.5; maxAlphaCo 0.5; maxDeltaT {cap * capillary_dt(h)};
 """)
-    write(f"{d}/system/fvSchemes", "dictionary", "fvSchemes", """
-ddtSchemes { default Euler; }
-gradSchemes { default Gauss linear; }
-divSchemes
-{
-    div(rhoPhi,U) Gauss linearUpwind grad(U);
-    div(phi,alpha) Gauss vanLeer;
-    div(phirb,alpha) Gauss linear;
-    div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;
-}
-laplacianSchemes { default Gauss linear corrected; }
-interpolationSchemes { default linear; }
-snGradSchemes { default corrected; }
-""")
-    write(f"{d}/system/fvSolution", "dictionary", "fvSolution", """
-solvers
-{
-    "alpha.liquid.*" { nAlphaCorr 2; nAlphaSubCycles 1; cAlpha 1; MULESCorr yes;
-        nLimiterIter 5; solver smoothSolver; smoother symGaussSeidel;
-        tolerance 1e-8; relTol 0; }
-    "pcorr.*" { solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0; }
-    p_rgh { solver PCG; preconditioner DIC; tolerance 1e-9; relTol 0.01; }
-    p_rghFinal { $p_rgh; relTol 0; }
-    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-8; relTol 0; }
-}
-PIMPLE { momentumPredictor yes; nOuterCorrectors 1; nCorrectors 3;
-         nNonOrthogonalCorrectors 0; pRefCell 0; pRefValue 0; }
-""")
+    numerics(d, "alpha.liquid")
     write(f"{d}/system/setFieldsDict", "dictionary", "setFieldsDict", """
 defaultFieldValues ( volScalarFieldValue alpha.liquid 1 );
 regions ( cylinderToCell { p1 (0.5 0.5 -1); p2 (0.5 0.5 1); radius 0.25;

@@ -40,26 +40,11 @@ fn files_below(d: &Path) -> Vec<PathBuf> {
 
 /// Every numeric leaf of the default case, as a dotted key.
 fn numeric_keys() -> Vec<String> {
-    fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, v) in t {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    walk(&key, v, out);
-                }
-            }
-            toml::Value::Float(_) | toml::Value::Integer(_) => out.push(prefix.to_string()),
-            _ => {}
-        }
-    }
-    let v: toml::Value = toml::from_str(&capsule::case::Case::default().to_toml()).unwrap();
-    let mut out = Vec::new();
-    walk("", &v, &mut out);
-    out
+    capsule::case::Case::default()
+        .numeric_keys()
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect()
 }
 
 /// The case file setting `key` (dotted) to the TOML text `value`.

@@ -111,7 +111,9 @@ impl CfdSpec {
 
     /// Range checks; `case` gives the geometry and the drive they depend on.
     pub(crate) fn validate(&self, case: &CfdContext) -> Result<(), CaseError> {
-        check("fluid.cfd.cell", self.cell, 1e-4, 4e-3, false, "m")?;
+        // the context-free ranges first (the cell, the added-mass refresh and the
+        // checkpoint interval are checked there only)
+        self.validate_alone()?;
         let lumen_d = 2.0 * case.lumen_radius;
         check(
             "fluid.cfd.length",
@@ -139,28 +141,12 @@ impl CfdSpec {
             "s (at most a tenth of the drive period)",
         )?;
         check(
-            "fluid.cfd.added_mass_every",
-            self.added_mass_every as f64,
-            1.0,
-            1e6,
-            false,
-            "",
-        )?;
-        check(
             "fluid.cfd.film",
             self.film,
             1e-7,
             self.clearance,
             false,
             "m (the sub-grid film, at most fluid.cfd.clearance)",
-        )?;
-        check(
-            "fluid.cfd.checkpoint_interval",
-            self.checkpoint_interval,
-            0.0,
-            1e3,
-            false,
-            "s (0: no checkpoints)",
         )?;
         for (i, &t) in self.pictures.iter().enumerate() {
             check(

@@ -9,27 +9,7 @@ use proptest::prelude::*;
 
 /// Every numeric leaf of the default case, as (dotted key, value).
 fn numeric_keys() -> Vec<(String, f64)> {
-    fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64)>) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, v) in t {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    walk(&key, v, out);
-                }
-            }
-            toml::Value::Float(x) => out.push((prefix.to_string(), *x)),
-            toml::Value::Integer(i) => out.push((prefix.to_string(), *i as f64)),
-            _ => {}
-        }
-    }
-    let v: toml::Value = toml::from_str(&Case::default().to_toml()).unwrap();
-    let mut out = Vec::new();
-    walk("", &v, &mut out);
-    out
+    Case::default().numeric_keys()
 }
 
 /// A short run of an accepted case: Ok or a clean error, never a panic.

@@ -176,6 +176,30 @@ impl Case {
         toml::to_string(self).expect("a case always serialises")
     }
 
+    /// Every numeric key of the case, dotted (`drive.frequency`), with its value, in the
+    /// order of the TOML text (the keys a sweep axis or `--set` may vary as numbers).
+    pub fn numeric_keys(&self) -> Vec<(String, f64)> {
+        fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64)>) {
+            let key = |k: &str| {
+                if prefix.is_empty() {
+                    k.to_string()
+                } else {
+                    format!("{prefix}.{k}")
+                }
+            };
+            match v {
+                toml::Value::Table(t) => t.iter().for_each(|(k, v)| walk(&key(k), v, out)),
+                toml::Value::Float(x) => out.push((prefix.to_string(), *x)),
+                toml::Value::Integer(i) => out.push((prefix.to_string(), *i as f64)),
+                _ => {}
+            }
+        }
+        let v: toml::Value = toml::from_str(&self.to_toml()).expect("a case's own TOML parses");
+        let mut out = Vec::new();
+        walk("", &v, &mut out);
+        out
+    }
+
     /// Returns a copy with the dotted `key` (for example `drive.frequency`) set to
     /// `value`, validated. Unknown keys are rejected.
     pub fn with_value(&self, key: &str, value: toml::Value) -> Result<Self, CaseError> {

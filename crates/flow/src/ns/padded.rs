@@ -1,6 +1,14 @@
 //! Fields copied with ghost layers, so that the two-phase stencils (momentum fluxes,
 //! stress operator) index them without branching on the boundary.
 
+/// One piece of a padded layout ([`Padded::walk`]).
+enum Part {
+    /// A value from elsewhere: the padded index it lands at, as a field index.
+    Fetch([isize; 3]),
+    /// Stored values `start..start + len` of the field, as they are.
+    Copy(usize, usize),
+}
+
 /// [`Padded::plan`]'s mark for a value read as it is (no ghost rule).
 pub(super) const NO_SIDE: u8 = u8::MAX;
 
@@ -56,6 +64,25 @@ impl Padded {
         direct: [usize; 3],
         fetch: impl Fn([isize; 3]) -> f64,
     ) {
+        let mut data = std::mem::take(&mut self.data);
+        data.clear();
+        (self.size, self.ghost) = Self::walk(extent, two_d, direct, |part| match part {
+            Part::Fetch(q) => data.push(fetch(q)),
+            Part::Copy(start, len) => data.extend_from_slice(&values[start..start + len]),
+        });
+        self.data = data;
+    }
+
+    /// The padded layout of a field of `extent` values per axis, in storage order:
+    /// `Part::Copy` for each run of stored values taken as they are (the rows inside
+    /// `0..direct`), `Part::Fetch` for each value from elsewhere (ghosts, and the
+    /// wrapped last face along a periodic normal). Returns the padded size and ghosts.
+    fn walk(
+        extent: [usize; 3],
+        two_d: bool,
+        direct: [usize; 3],
+        mut visit: impl FnMut(Part),
+    ) -> ([usize; 3], [isize; 3]) {
         let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
         let size = [
             extent[0] + 2 * ghost[0] as usize,
@@ -63,9 +90,7 @@ impl Padded {
             extent[2] + 2 * ghost[2] as usize,
         ];
         let g0 = ghost[0] as usize;
-        let data = &mut self.data;
-        data.clear();
-        data.reserve(size[0] * size[1] * size[2]);
+        let at = |i: usize, jj: isize, kk: isize| Part::Fetch([i as isize - ghost[0], jj, kk]);
         for k in 0..size[2] {
             let kk = k as isize - ghost[2];
             for j in 0..size[1] {
@@ -73,19 +98,18 @@ impl Padded {
                 let inside =
                     (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
                 if !inside {
-                    data.extend((0..size[0]).map(|i| fetch([i as isize - ghost[0], jj, kk])));
+                    (0..size[0]).for_each(|i| visit(at(i, jj, kk)));
                     continue;
                 }
-                let row = extent[0] * (jj as usize + extent[1] * kk as usize);
-                data.extend((0..g0).map(|i| fetch([i as isize - ghost[0], jj, kk])));
-                data.extend_from_slice(&values[row..row + direct[0]]);
-                data.extend(
-                    (g0 + direct[0]..size[0]).map(|i| fetch([i as isize - ghost[0], jj, kk])),
-                );
+                (0..g0).for_each(|i| visit(at(i, jj, kk)));
+                visit(Part::Copy(
+                    extent[0] * (jj as usize + extent[1] * kk as usize),
+                    direct[0],
+                ));
+                (g0 + direct[0]..size[0]).for_each(|i| visit(at(i, jj, kk)));
             }
         }
-        self.size = size;
-        self.ghost = ghost;
+        (size, ghost)
     }
 
     /// The sources of the values [`Padded::refill`] fetches (those it does not copy
@@ -101,31 +125,12 @@ impl Padded {
         plan: &mut Vec<(u32, u8)>,
     ) {
         plan.clear();
-        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
-        let size = [
-            extent[0] + 2 * ghost[0] as usize,
-            extent[1] + 2 * ghost[1] as usize,
-            extent[2] + 2 * ghost[2] as usize,
-        ];
-        let g0 = ghost[0] as usize;
-        let mut push = |q: [isize; 3]| {
-            let (f, side) = source(q);
-            plan.push((f as u32, side.map_or(NO_SIDE, |s| s as u8)));
-        };
-        for k in 0..size[2] {
-            let kk = k as isize - ghost[2];
-            for j in 0..size[1] {
-                let jj = j as isize - ghost[1];
-                let inside =
-                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
-                if !inside {
-                    (0..size[0]).for_each(|i| push([i as isize - ghost[0], jj, kk]));
-                    continue;
-                }
-                (0..g0).for_each(|i| push([i as isize - ghost[0], jj, kk]));
-                (g0 + direct[0]..size[0]).for_each(|i| push([i as isize - ghost[0], jj, kk]));
+        Self::walk(extent, two_d, direct, |part| {
+            if let Part::Fetch(q) = part {
+                let (f, side) = source(q);
+                plan.push((f as u32, side.map_or(NO_SIDE, |s| s as u8)));
             }
-        }
+        });
     }
 
     /// [`Padded::refill`] with the fetched values from a [`Padded::plan`]: each is
@@ -139,44 +144,23 @@ impl Padded {
         plan: &[(u32, u8)],
         ghost_rule: impl Fn(usize, f64) -> f64,
     ) {
-        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
-        let size = [
-            extent[0] + 2 * ghost[0] as usize,
-            extent[1] + 2 * ghost[1] as usize,
-            extent[2] + 2 * ghost[2] as usize,
-        ];
-        let g0 = ghost[0] as usize;
-        let fetch = |&(f, side): &(u32, u8)| {
-            let v = values[f as usize];
-            if side == NO_SIDE {
-                v
-            } else {
-                ghost_rule(side as usize, v)
-            }
-        };
         let mut next = plan.iter();
-        let data = &mut self.data;
+        let mut data = std::mem::take(&mut self.data);
         data.clear();
-        data.reserve(size[0] * size[1] * size[2]);
-        for k in 0..size[2] {
-            let kk = k as isize - ghost[2];
-            for j in 0..size[1] {
-                let jj = j as isize - ghost[1];
-                let inside =
-                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
-                if !inside {
-                    data.extend(next.by_ref().take(size[0]).map(fetch));
-                    continue;
-                }
-                let row = extent[0] * (jj as usize + extent[1] * kk as usize);
-                data.extend(next.by_ref().take(g0).map(fetch));
-                data.extend_from_slice(&values[row..row + direct[0]]);
-                data.extend(next.by_ref().take(size[0] - g0 - direct[0]).map(fetch));
+        (self.size, self.ghost) = Self::walk(extent, two_d, direct, |part| match part {
+            Part::Fetch(_) => {
+                let &(f, side) = next.next().expect("a plan for this layout");
+                let v = values[f as usize];
+                data.push(if side == NO_SIDE {
+                    v
+                } else {
+                    ghost_rule(side as usize, v)
+                });
             }
-        }
+            Part::Copy(start, len) => data.extend_from_slice(&values[start..start + len]),
+        });
         assert!(next.next().is_none(), "a plan for another layout");
-        self.size = size;
-        self.ghost = ghost;
+        self.data = data;
     }
 
     #[inline]
