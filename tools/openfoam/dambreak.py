@@ -69,6 +69,29 @@ PIMPLE {{ momentumPredictor yes; nOuterCorrectors 1; nCorrectors 3;
 """)
 
 
+def fields(d, alpha, alpha0, walls):
+    """The initial fields U (at rest), `alpha` (uniform `alpha0`, setFields then paints
+    the other phase) and p_rgh, with `walls` {patch: velocity condition} and an empty
+    frontAndBack."""
+    def patches(rule):
+        return "\n".join(f"    {name} {{ {rule(kind)} }}" for name, kind in walls.items())
+    for name, cls, dims, value, rule in (
+        ("U", "volVectorField", "[0 1 -1 0 0 0 0]", "(0 0 0)", lambda k: f"type {k};"),
+        (alpha, "volScalarField", "[0 0 0 0 0 0 0]", str(alpha0), lambda k: "type zeroGradient;"),
+        ("p_rgh", "volScalarField", "[1 -1 -2 0 0 0 0]", "0",
+         lambda k: "type fixedFluxPressure; value uniform 0;"),
+    ):
+        write(f"{d}/0/{name}", cls, name, f"""
+dimensions {dims};
+internalField uniform {value};
+boundaryField
+{{
+{patches(rule)}
+    frontAndBack {{ type empty; }}
+}}
+""")
+
+
 def case(n, d):
     m = 4 * n
     L = 4 * A
@@ -110,36 +133,7 @@ sigma 0;
           "simulationType laminar;\n")
     write(f"{d}/constant/g", "uniformDimensionedVectorField", "g",
           "dimensions [0 1 -2 0 0 0 0];\nvalue (0 -9.81 0);\n")
-    write(f"{d}/0/U", "volVectorField", "U", """
-dimensions [0 1 -1 0 0 0 0];
-internalField uniform (0 0 0);
-boundaryField
-{
-    floor { type noSlip; }
-    sides { type slip; }
-    frontAndBack { type empty; }
-}
-""")
-    write(f"{d}/0/alpha.water", "volScalarField", "alpha.water", """
-dimensions [0 0 0 0 0 0 0];
-internalField uniform 0;
-boundaryField
-{
-    floor { type zeroGradient; }
-    sides { type zeroGradient; }
-    frontAndBack { type empty; }
-}
-""")
-    write(f"{d}/0/p_rgh", "volScalarField", "p_rgh", """
-dimensions [1 -1 -2 0 0 0 0];
-internalField uniform 0;
-boundaryField
-{
-    floor { type fixedFluxPressure; value uniform 0; }
-    sides { type fixedFluxPressure; value uniform 0; }
-    frontAndBack { type empty; }
-}
-""")
+    fields(d, "alpha.water", 0, {"floor": "noSlip", "sides": "slip"})
     return m, tscale
 
 

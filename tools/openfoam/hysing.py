@@ -21,7 +21,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dambreak import BASHRC, numerics, read_alpha, write  # noqa: E402
+from dambreak import BASHRC, fields, numerics, read_alpha, write  # noqa: E402
 
 RHO1, MU1, RHO2, MU2, SIGMA, G = 1000.0, 10.0, 100.0, 1.0, 24.5, 0.98
 T_END = 3.0
@@ -76,39 +76,7 @@ sigma {SIGMA};
           "simulationType laminar;\n")
     write(f"{d}/constant/g", "uniformDimensionedVectorField", "g",
           f"dimensions [0 1 -2 0 0 0 0];\nvalue (0 {-G} 0);\n")
-    write(f"{d}/0/U", "volVectorField", "U", """
-dimensions [0 1 -1 0 0 0 0];
-internalField uniform (0 0 0);
-boundaryField
-{
-    bottom { type noSlip; }
-    top { type noSlip; }
-    sides { type slip; }
-    frontAndBack { type empty; }
-}
-""")
-    write(f"{d}/0/alpha.liquid", "volScalarField", "alpha.liquid", """
-dimensions [0 0 0 0 0 0 0];
-internalField uniform 1;
-boundaryField
-{
-    bottom { type zeroGradient; }
-    top { type zeroGradient; }
-    sides { type zeroGradient; }
-    frontAndBack { type empty; }
-}
-""")
-    write(f"{d}/0/p_rgh", "volScalarField", "p_rgh", """
-dimensions [1 -1 -2 0 0 0 0];
-internalField uniform 0;
-boundaryField
-{
-    bottom { type fixedFluxPressure; value uniform 0; }
-    top { type fixedFluxPressure; value uniform 0; }
-    sides { type fixedFluxPressure; value uniform 0; }
-    frontAndBack { type empty; }
-}
-""")
+    fields(d, "alpha.liquid", 1, {"bottom": "noSlip", "top": "noSlip", "sides": "slip"})
     return nx, ny, h
 
 
