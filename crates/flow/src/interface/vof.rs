@@ -16,6 +16,7 @@
 use crate::grid::bc::Bc;
 use crate::grid::plic;
 use crate::grid::{FaceFields, Grid};
+use rayon::prelude::*;
 
 /// A volume-fraction field on a grid.
 #[derive(Debug, Clone)]
@@ -39,9 +40,18 @@ pub struct Vof {
     /// \[m^3 in 3-D, m^2 in 2-D\] (negative: left): with it the liquid volume balances,
     /// V(t) - V(0) = inflow, also with open (inflow, outflow, pool) sides.
     pub boundary_inflow: f64,
-    /// The advection's sweep buffers (the rounded field, the fraction before the
-    /// sweep, the new one), kept between steps; contents unspecified.
-    scratch: [Vec<f64>; 3],
+    /// The advection's sweep buffers, kept between steps; contents unspecified.
+    scratch: SweepScratch,
+}
+
+/// The buffers of [`Vof::advect`]: the rounded field, the fraction before the sweep,
+/// the new one, and each face's (transported volume, flux velocity).
+#[derive(Debug, Clone, Default)]
+struct SweepScratch {
+    cc: Vec<f64>,
+    c0: Vec<f64>,
+    new: Vec<f64>,
+    fluxes: Vec<(f64, f64)>,
 }
 
 impl Vof {
@@ -284,7 +294,13 @@ impl Vof {
     pub fn advect(&mut self, vel: &FaceFields, open: &FaceFields, dt: f64) {
         let g = self.grid;
         let dims = if g.is_2d() { 2 } else { 3 };
-        let [mut cc, mut c0, mut new] = std::mem::take(&mut self.scratch);
+        let mut sc = std::mem::take(&mut self.scratch);
+        let SweepScratch {
+            cc,
+            c0,
+            new,
+            fluxes,
+        } = &mut sc;
         cc.clear();
         cc.extend(self.c.iter().map(|&x| if x > 0.5 { 1.0 } else { 0.0 }));
         let n = [g.nx, g.ny, g.nz];
@@ -303,6 +319,7 @@ impl Vof {
                     _ => g.fz(idx[0], idx[1], idx[2]),
                 }
             };
+            let c0 = &*c0;
             // Flux through the face at index fa along a (low side of cell fa).
             let flux = |idx: [usize; 3]| -> (f64, f64) {
                 let f = face(idx);
@@ -312,16 +329,49 @@ impl Vof {
                 if uf > 0.0 {
                     let mut d = ii;
                     d[a] -= 1;
-                    (self.slab(&c0, d, a, 1.0 - w, w), uf)
+                    (self.slab(c0, d, a, 1.0 - w, w), uf)
                 } else if uf < 0.0 {
-                    (-self.slab(&c0, ii, a, 0.0, w), uf)
+                    (-self.slab(c0, ii, a, 0.0, w), uf)
                 } else {
                     (0.0, 0.0)
                 }
             };
+            // each face's flux once (the two cells beside it share it), in parallel
+            // over the faces' rows (the face layout of `vel`)
+            let mut nf = n;
+            nf[a] += 1;
+            fluxes.clear();
+            fluxes.resize(nf[0] * nf[1] * nf[2], (0.0, 0.0));
+            fluxes
+                .par_chunks_mut(nf[0])
+                .with_min_len(crate::solve::par::min_rows(nf[0]))
+                .enumerate()
+                .for_each(|(row, out)| {
+                    let (j, k) = (row % nf[1], row / nf[1]);
+                    for (i, o) in out.iter_mut().enumerate() {
+                        *o = flux([i, j, k]);
+                    }
+                });
+            let fluxes = &*fluxes;
+            let at = |idx: [usize; 3]| fluxes[face(idx)];
             new.clear();
-            new.extend_from_slice(&c0);
-            // (through the two ends of the axis: along a periodic one the same face)
+            new.resize(c0.len(), 0.0);
+            new.par_chunks_mut(n[0])
+                .with_min_len(crate::solve::par::min_rows(n[0]))
+                .enumerate()
+                .for_each(|(row, out)| {
+                    let (j, k) = (row % n[1], row / n[1]);
+                    for (i, o) in out.iter_mut().enumerate() {
+                        let lo = [i, j, k];
+                        let mut hi = lo;
+                        hi[a] += 1;
+                        let ((flo, ulo), (fhi, uhi)) = (at(lo), at(hi));
+                        let cidx = g.c(i, j, k);
+                        *o = c0[cidx] - (fhi - flo) + cc[cidx] * (uhi - ulo) * dt / g.h;
+                    }
+                });
+            // (through the two ends of the axis: along a periodic one the same face;
+            // summed in cell order)
             let mut through_sides = 0.0;
             for k in 0..n[2] {
                 for j in 0..n[1] {
@@ -329,15 +379,11 @@ impl Vof {
                         let lo = [i, j, k];
                         let mut hi = lo;
                         hi[a] += 1;
-                        let (flo, ulo) = flux(lo);
-                        let (fhi, uhi) = flux(hi);
-                        let cidx = g.c(i, j, k);
-                        new[cidx] = c0[cidx] - (fhi - flo) + cc[cidx] * (uhi - ulo) * dt / g.h;
                         if lo[a] == 0 {
-                            through_sides += flo;
+                            through_sides += at(lo).0;
                         }
                         if hi[a] == n[a] {
-                            through_sides -= fhi;
+                            through_sides -= at(hi).0;
                         }
                     }
                 }
@@ -348,9 +394,9 @@ impl Vof {
                 g.h * g.h * g.h
             };
             self.boundary_inflow += through_sides * cell;
-            std::mem::swap(&mut self.c, &mut new);
+            std::mem::swap(&mut self.c, new);
         }
-        self.scratch = [cc, c0, new];
+        self.scratch = sc;
         self.steps += 1;
     }
 }
