@@ -114,6 +114,18 @@ impl Grid {
     }
 }
 
+/// The axes other than `axis` that `keep` accepts, in increasing order, in a fixed
+/// array with their count (the stencils that need them run per cell: no allocation).
+pub(crate) fn other_axes(axis: usize, keep: impl Fn(usize) -> bool) -> ([usize; 2], usize) {
+    let mut out = [0usize; 2];
+    let mut count = 0;
+    for t in (0..3).filter(|&t| t != axis && keep(t)) {
+        out[count] = t;
+        count += 1;
+    }
+    (out, count)
+}
+
 /// One value per face, for each axis (z empty in 2-D).
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct FaceFields {
@@ -136,6 +148,60 @@ impl FaceFields {
             } else {
                 vec![v; g.faces(Axis::Z)]
             },
+        }
+    }
+
+    /// The three components, x, y, z.
+    fn parts_mut(&mut self) -> [&mut Vec<f64>; 3] {
+        [&mut self.x, &mut self.y, &mut self.z]
+    }
+
+    /// Every face value, x faces first, then y, then z.
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        self.x.iter().chain(&self.y).chain(&self.z).copied()
+    }
+
+    /// A copy of `src` in this field's storage (no allocation once it has held a field
+    /// of that shape; the derived `clone_from` would allocate).
+    pub fn assign(&mut self, src: &FaceFields) {
+        for (d, s) in self.parts_mut().into_iter().zip([&src.x, &src.y, &src.z]) {
+            d.clear();
+            d.extend_from_slice(s);
+        }
+    }
+
+    /// `f(a, b)` face by face, shaped like `a`, in this field's storage.
+    pub fn assign_zip(&mut self, a: &FaceFields, b: &FaceFields, f: impl Fn(f64, f64) -> f64) {
+        for (o, (x, y)) in
+            self.parts_mut()
+                .into_iter()
+                .zip([(&a.x, &b.x), (&a.y, &b.y), (&a.z, &b.z)])
+        {
+            o.clear();
+            o.extend(x.iter().zip(y).map(|(p, q)| f(*p, *q)));
+        }
+    }
+
+    /// Shaped like `like`, every value `v`, in this field's storage.
+    pub fn fill_like(&mut self, like: &FaceFields, v: f64) {
+        for (c, l) in self
+            .parts_mut()
+            .into_iter()
+            .zip([&like.x, &like.y, &like.z])
+        {
+            c.clear();
+            c.resize(l.len(), v);
+        }
+    }
+
+    /// The values of `flat` (x faces, then y, then z: [`FaceFields::values`]' order),
+    /// shaped like `like`, in this field's storage.
+    pub fn assign_flat(&mut self, flat: &[f64], like: &FaceFields) {
+        let (nx, ny) = (like.x.len(), like.y.len());
+        let parts = [&flat[..nx], &flat[nx..nx + ny], &flat[nx + ny..]];
+        for (c, part) in self.parts_mut().into_iter().zip(parts) {
+            c.clear();
+            c.extend_from_slice(part);
         }
     }
 }

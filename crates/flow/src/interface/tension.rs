@@ -124,13 +124,7 @@ impl<'a> Fractions<'a> {
         let mut base = idx;
         base[a] = row;
         let n = [self.g.nx, self.g.ny, self.g.nz];
-        // (fixed arrays here and below: these run per interface cell and step)
-        let mut tang_at = [0usize; 2];
-        let mut nt = 0;
-        for t in (0..3).filter(|&t| t != a && n[t] > 1) {
-            tang_at[nt] = t;
-            nt += 1;
-        }
+        let (tang_at, nt) = crate::grid::other_axes(a, |t| n[t] > 1);
         let tang = &tang_at[..nt];
         let mut grad = [0.0; 3];
         for &t in tang {
@@ -266,12 +260,7 @@ fn height_curvature(
 ) -> Option<f64> {
     // liquid at the low end when c decreases along +axis
     let liquid_low = grad[axis] < 0.0;
-    let mut tang_at = [0usize; 2];
-    let mut nt = 0;
-    for t in (0..dim).filter(|&t| t != axis) {
-        tang_at[nt] = t;
-        nt += 1;
-    }
+    let (tang_at, nt) = crate::grid::other_axes(axis, |t| t < dim);
     let tang = &tang_at[..nt];
     let mut heights = [[0.0f64; 3]; 3];
     let range = [-1isize, 0, 1];

@@ -217,14 +217,8 @@ impl Vof {
         let dims = if two_d { 2 } else { 3 };
         let mut n = [0.0; 3];
         for (a, na) in n.iter_mut().enumerate().take(dims) {
-            // tangential axes within the grid's dimensions (fixed arrays: this runs
-            // per interface cell and per sweep)
-            let mut tang = [0usize; 2];
-            let mut nt = 0;
-            for t in (0..dims).filter(|&t| t != a) {
-                tang[nt] = t;
-                nt += 1;
-            }
+            // tangential axes within the grid's dimensions
+            let (tang, nt) = crate::grid::other_axes(a, |t| t < dims);
             let span2 = if nt == 2 { -1..=1 } else { 0..=0 };
             let mut s = 0.0;
             for d1 in -1isize..=1 {

@@ -404,7 +404,7 @@ impl Solver {
     /// [`Solver::accept`] swapping `v` with the velocity (v then holds the old one).
     pub(crate) fn accept_in_place(&mut self, v: &mut FaceFields, dt: f64) -> Result<(), FlowError> {
         self.apply_normal_bc_to(v);
-        if v.x.iter().chain(&v.y).chain(&v.z).any(|x| !x.is_finite()) {
+        if v.values().any(|x| !x.is_finite()) {
             return Err(FlowError::Diverged { t: self.t });
         }
         std::mem::swap(&mut self.vel, v);

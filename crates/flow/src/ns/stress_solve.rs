@@ -45,42 +45,6 @@ struct OpBuffers {
     pv: [Padded; 3],
 }
 
-/// `f` shaped like `like`, every value `v`.
-fn fill_like(f: &mut FaceFields, like: &FaceFields, v: f64) {
-    for (c, l) in [
-        (&mut f.x, &like.x),
-        (&mut f.y, &like.y),
-        (&mut f.z, &like.z),
-    ] {
-        c.clear();
-        c.resize(l.len(), v);
-    }
-}
-
-/// The face values of `f` in one vector (x, then y, then z), into `out`.
-fn flatten_into(f: &FaceFields, out: &mut Vec<f64>, map: impl Fn(f64) -> f64) {
-    out.clear();
-    out.extend(f.x.iter().chain(&f.y).chain(&f.z).map(|&v| map(v)));
-}
-
-/// The face values of `f`, x, then y, then z.
-fn faces(f: &FaceFields) -> impl Iterator<Item = f64> + '_ {
-    f.x.iter().chain(&f.y).chain(&f.z).copied()
-}
-
-/// `q` (x, then y, then z) into `f`, shaped like `like`.
-fn unflatten_into(q: &[f64], like: &FaceFields, f: &mut FaceFields) {
-    let (nx, ny) = (like.x.len(), like.y.len());
-    for (c, part) in [
-        (&mut f.x, &q[..nx]),
-        (&mut f.y, &q[nx..nx + ny]),
-        (&mut f.z, &q[nx + ny..]),
-    ] {
-        c.clear();
-        c.extend_from_slice(part);
-    }
-}
-
 impl Solver {
     /// A(u) = rho_f u - dt div(tau(u)) on the unknown faces (0 elsewhere) into `out`,
     /// ghosts from `bcs`; without `with_rho` only -dt div(tau) with the real wall
@@ -112,7 +76,7 @@ impl Solver {
             );
         }
         let pv = &pv[..dims];
-        fill_like(out, u, 0.0);
+        out.fill_like(u, 0.0);
         self.for_each_face(out, |a, idx, o| {
             let f = Self::fi(&n, a, idx);
             if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
@@ -202,7 +166,8 @@ impl Solver {
             let b = bufs.get_mut().unwrap_or_else(|e| e.into_inner());
             self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, &mut b.pv, res);
         }
-        flatten_into(res, r, |v| -v);
+        r.clear();
+        r.extend(res.values().map(|v| -v));
         // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
         let mu_face = |a: usize, idx: [usize; 3]| -> f64 {
             let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
@@ -210,7 +175,7 @@ impl Solver {
             lo[a] -= 1;
             0.5 * (mu.at(ii) + mu.at(lo))
         };
-        fill_like(diag, w, 1.0);
+        diag.fill_like(w, 1.0);
         self.for_each_face(diag, |a, idx, o| {
             let f = Self::fi(&n, a, idx);
             *o = Self::comp(rho, a)[f]
@@ -225,10 +190,12 @@ impl Solver {
                 }
             });
         }
-        flatten_into(diag, inv_d, |d| 1.0 / d);
-        let bnorm = faces(w)
-            .zip(faces(rho))
-            .zip(faces(diag))
+        inv_d.clear();
+        inv_d.extend(diag.values().map(|d| 1.0 / d));
+        let bnorm = w
+            .values()
+            .zip(rho.values())
+            .zip(diag.values())
             .map(|((u, r), d)| if d > 0.0 { (u * r).powi(2) } else { 0.0 })
             .sum::<f64>()
             .sqrt()
@@ -238,9 +205,9 @@ impl Solver {
         let op = |q: &[f64], out: &mut [f64]| {
             let mut guard = bufs.lock().unwrap_or_else(|e| e.into_inner());
             let OpBuffers { u, out: o, pv } = &mut *guard;
-            unflatten_into(q, w, u);
+            u.assign_flat(q, w);
             self.apply_stress(u, &hom, true, rho, mus, plans, dt, pv, o);
-            for (d, s) in out.iter_mut().zip(faces(o)) {
+            for (d, s) in out.iter_mut().zip(o.values()) {
                 *d = s;
             }
         };

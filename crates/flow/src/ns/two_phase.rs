@@ -116,29 +116,6 @@ impl CvFluxes {
     }
 }
 
-/// `out` = f(a, b) face by face (shaped like a).
-fn zip_into(out: &mut FaceFields, a: &FaceFields, b: &FaceFields, f: impl Fn(f64, f64) -> f64) {
-    for (o, (x, y)) in [&mut out.x, &mut out.y, &mut out.z].into_iter().zip([
-        (&a.x, &b.x),
-        (&a.y, &b.y),
-        (&a.z, &b.z),
-    ]) {
-        o.clear();
-        o.extend(x.iter().zip(y).map(|(p, q)| f(*p, *q)));
-    }
-}
-
-/// A copy of `src` in `dst`'s storage.
-fn copy_into(dst: &mut FaceFields, src: &FaceFields) {
-    for (d, s) in [&mut dst.x, &mut dst.y, &mut dst.z]
-        .into_iter()
-        .zip([&src.x, &src.y, &src.z])
-    {
-        d.clear();
-        d.extend_from_slice(s);
-    }
-}
-
 impl Solver {
     /// Density at face idx of component a, clamped (or wrapped on periodic sides) to
     /// the range of that component's faces.
@@ -284,8 +261,9 @@ impl Solver {
         }
         let (pv, pr) = (&pv[..dims], &pr[..dims]);
         let pmu = &mat.pmu;
-        copy_into(drho, v);
-        copy_into(dm, v);
+        // (shaped like v; every face is written below)
+        drho.fill_like(v, 0.0);
+        dm.fill_like(v, 0.0);
         // (R, M) of one face: both from the same control-volume fluxes.
         let face = |a: usize, flux: &CvFluxes, idx: [usize; 3]| -> (f64, f64) {
             if !self.is_unknown(a, idx[a]) {
@@ -430,9 +408,9 @@ impl Solver {
             self.cell_at(mu, q)
         });
         let mat = &*mat;
-        copy_into(rho0, &self.face_rho);
-        copy_into(v0, &self.vel);
-        zip_into(m0, rho0, v0, |p, q| p * q);
+        rho0.assign(&self.face_rho);
+        v0.assign(&self.vel);
+        m0.assign_zip(rho0, v0, |p, q| p * q);
         // u = m / rho where rho > 0, the start velocity elsewhere
         let velocity = |out: &mut FaceFields, m: &FaceFields, rho: &FaceFields| {
             for (o, ((m, r), k)) in [&mut out.x, &mut out.y, &mut out.z].into_iter().zip(
@@ -452,8 +430,8 @@ impl Solver {
         // stage 1
         self.body_at(self.t);
         self.two_phase_rhs(v0, rho0, mat, pv, pr, flux, r0, q0);
-        zip_into(rho1, rho0, r0, |p, q| p + dt * q);
-        zip_into(tmp, m0, q0, |p, q| p + dt * q);
+        rho1.assign_zip(rho0, r0, |p, q| p + dt * q);
+        tmp.assign_zip(m0, q0, |p, q| p + dt * q);
         velocity(v1, tmp, rho1);
         self.set_face_density(rho1);
         self.subtract_gradient(v1, &self.p, dt);
@@ -470,10 +448,10 @@ impl Solver {
         // stage 2 and the Heun combination (rho1 becomes rho*, m0 the momentum)
         self.body_at(self.t + dt);
         self.two_phase_rhs(v1, rho1, mat, pv, pr, flux, r1, q1);
-        zip_into(tmp, r0, r1, |p, q| 0.5 * (p + q));
-        zip_into(rho1, rho0, tmp, |p, q| p + dt * q);
-        zip_into(tmp, q0, q1, |p, q| 0.5 * (p + q));
-        zip_into(r0, m0, tmp, |p, q| p + dt * q);
+        tmp.assign_zip(r0, r1, |p, q| 0.5 * (p + q));
+        rho1.assign_zip(rho0, tmp, |p, q| p + dt * q);
+        tmp.assign_zip(q0, q1, |p, q| 0.5 * (p + q));
+        r0.assign_zip(m0, tmp, |p, q| p + dt * q);
         let v = &mut *v1;
         velocity(v, r0, rho1);
         self.set_face_density(rho1);
@@ -489,7 +467,7 @@ impl Solver {
 
     /// Uses `rho` as the face density of the projection (rebuilds the multigrid).
     fn set_face_density(&mut self, rho: &FaceFields) {
-        copy_into(&mut self.face_rho, rho);
+        self.face_rho.assign(rho);
         self.update_mg();
     }
 }

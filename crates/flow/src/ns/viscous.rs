@@ -115,15 +115,11 @@ impl Solver {
         let rhs = w.clone();
         let dims = self.dims() as f64;
         let h2 = self.grid.h * self.grid.h;
-        let flat =
-            |f: &FaceFields| -> Vec<f64> { f.x.iter().chain(&f.y).chain(&f.z).copied().collect() };
+        let flat = |f: &FaceFields| -> Vec<f64> { f.values().collect() };
         let unflat = |v: &[f64], like: &FaceFields| -> FaceFields {
-            let (nx, ny) = (like.x.len(), like.y.len());
-            FaceFields {
-                x: v[..nx].to_vec(),
-                y: v[nx..nx + ny].to_vec(),
-                z: v[nx + ny..].to_vec(),
-            }
+            let mut f = FaceFields::default();
+            f.assign_flat(v, like);
+            f
         };
         // r = rhs - A(w) with the real (affine) boundary conditions.
         let aw = self.helmholtz(&self.bc, w, dt, false);
