@@ -13,6 +13,7 @@ Usage: python3 tools/openfoam/dambreak.py N [WORKDIR]   (N cells per a; needs
 """
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -149,26 +150,57 @@ def read_alpha(path, count):
     return [float(x) for x in body[start:end].split()]
 
 
-def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 16
-    d = sys.argv[2] if len(sys.argv) > 2 else f"/tmp/capsim-of-dambreak-{n}"
-    shutil.rmtree(d, ignore_errors=True)
-    m, tscale = case(n, d)
-    for cmd in (["blockMesh"], ["setFields"], ["interFoam"]):
-        with open(f"{d}/log.{cmd[0]}", "w") as log:
+def run_foam(d, pin=None):
+    """blockMesh, setFields and interFoam on the case in `d` (interFoam pinned to CPU
+    `pin` when given); returns interFoam's step count."""
+    for cmd in ("blockMesh", "setFields", "interFoam"):
+        pre = f"taskset -c {pin} " if pin is not None and cmd == "interFoam" else ""
+        with open(f"{d}/log.{cmd}", "w") as log:
             # Debian's package needs its environment (etc/controlDict and friends).
-            line = f". {BASHRC} >/dev/null 2>&1; {cmd[0]} -case {d}"
+            line = f". {BASHRC} >/dev/null 2>&1; {pre}{cmd} -case {d}"
             subprocess.run(["bash", "-c", line], stdout=log, stderr=subprocess.STDOUT,
                            check=True)
+    with open(f"{d}/log.interFoam") as f:
+        return sum(1 for line in f if line.startswith("Time = "))
+
+
+def times(d):
+    """The written time folders of a case, in order."""
+    return sorted((x for x in os.listdir(d) if x.replace(".", "").replace("e-", "").isdigit()),
+                  key=float)
+
+
+def run(n, d, courant=0.2, pin=None, writes=True):
+    """Writes and runs the case at Courant number `courant`; returns the front as
+    [(T, Z)] and interFoam's step count. `writes` False: only the end is written (for
+    timing: the 130 write times also cut some steps short to land on them)."""
+    shutil.rmtree(d, ignore_errors=True)
+    m, tscale = case(n, d)
+    path = f"{d}/system/controlDict"
+    with open(path) as f:
+        text = f.read().replace("maxCo 0.2; maxAlphaCo 0.2;",
+                                f"maxCo {courant}; maxAlphaCo {courant};")
+    if not writes:
+        text = re.sub(r"writeControl adjustableRunTime; writeInterval [^;]+;",
+                      "writeControl runTime; writeInterval 1e9;", text)
+    with open(path, "w") as f:
+        f.write(text)
+    steps = run_foam(d, pin)
     h = 4 * A / m
     rows = []
-    for t in sorted((x for x in os.listdir(d) if x.replace(".", "").replace("e-", "").isdigit()),
-                    key=float):
+    for t in times(d):
         alpha = read_alpha(f"{d}/{t}/alpha.water", m * m)
         bottom = alpha[:m]
         last = max((i for i in range(m) if bottom[i] > 1e-3), default=0)
         z = (last + min(max(bottom[last], 0.0), 1.0)) * h / A
         rows.append((float(t) * tscale, z))
+    return rows, steps
+
+
+def main():
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 16
+    d = sys.argv[2] if len(sys.argv) > 2 else f"/tmp/capsim-of-dambreak-{n}"
+    rows, _ = run(n, d)
     print("T,Z")
     for t, z in rows:
         print(f"{t:.4f},{z:.4f}")

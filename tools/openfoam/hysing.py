@@ -17,11 +17,10 @@ Usage: python3 tools/openfoam/hysing.py N [WORKDIR]   (N cells per unit; needs
 import math
 import os
 import shutil
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dambreak import BASHRC, fields, numerics, read_alpha, write  # noqa: E402
+from dambreak import fields, numerics, read_alpha, run_foam, times, write  # noqa: E402
 
 RHO1, MU1, RHO2, MU2, SIGMA, G = 1000.0, 10.0, 100.0, 1.0, 24.5, 0.98
 T_END = 3.0
@@ -120,9 +119,7 @@ def perimeter(gas, nx, ny, h):
 def measure(d, nx, ny, h):
     """(t, circularity, y_c, v_c) at every written time."""
     rows = []
-    times = sorted((x for x in os.listdir(d)
-                    if x.replace(".", "").replace("e-", "").isdigit()), key=float)
-    for t in times:
+    for t in times(d):
         alpha = read_alpha(f"{d}/{t}/alpha.liquid", nx * ny)
         gas = [1.0 - a for a in alpha]
         area = sum(gas) * h * h
@@ -138,14 +135,7 @@ def run(n, d, cap=1.0, pin=None):
     """Writes and runs the case; returns (rows, steps). `pin`: a CPU for taskset."""
     shutil.rmtree(d, ignore_errors=True)
     nx, ny, h = case(n, d, cap)
-    for cmd in ("blockMesh", "setFields", "interFoam"):
-        pre = f"taskset -c {pin} " if pin is not None and cmd == "interFoam" else ""
-        with open(f"{d}/log.{cmd}", "w") as log:
-            line = f". {BASHRC} >/dev/null 2>&1; {pre}{cmd} -case {d}"
-            subprocess.run(["bash", "-c", line], stdout=log, stderr=subprocess.STDOUT,
-                           check=True)
-    with open(f"{d}/log.interFoam") as f:
-        steps = sum(1 for line in f if line.startswith("Time = "))
+    steps = run_foam(d, pin)
     return measure(d, nx, ny, h), steps
 
 

@@ -4,7 +4,8 @@ on the same machine (issue 15): Hysing's rising bubble, test case 1, at h = 1/40
 1/80, and the dam break at 32 cells per column. Both codes on one core
 (`taskset -c CPU`, capsim with RAYON_NUM_THREADS=1), the runs interleaved (capsim,
 interFoam, capsim, ...), CPU time per run (capsim: the process's user + system time;
-interFoam: its own ExecutionTime, with and without its field writes), medians over
+interFoam: its own ExecutionTime, with its field writes and in a second run that writes
+only the end), medians over
 the repeats. Time steps: both at their Courant limit 0.5 and, for the bubble, at the
 capillary limit x 1.0 (interFoam's maxDeltaT); the step counts are printed.
 
@@ -96,7 +97,7 @@ def interp(rows, t):
 
 
 def dam(n, repeats, cpu):
-    caps, foams = [], []
+    caps, foams, foams_nowrite = [], [], []
     cap_rows = foam_rows = None
     steps_c = steps_f = 0
     for _ in range(repeats):
@@ -106,39 +107,14 @@ def dam(n, repeats, cpu):
         lines = out.split("T,Z\n", 1)[1].split()
         cap_rows = [tuple(map(float, x.split(","))) for x in lines]
         d = f"/tmp/capsim-sbs-dambreak-{n}"
-        foam_rows, steps_f = dam_foam(n, d, cpu)
+        foam_rows, steps_f = dambreak.run(n, d, courant=0.5, pin=cpu)
         foams.append(foam_cpu(d))
+        _, steps_nw = dambreak.run(n, d + "-nowrite", courant=0.5, pin=cpu, writes=False)
+        foams_nowrite.append(foam_cpu(d + "-nowrite"))
     between = max(abs(interp(cap_rows, t) / z - 1.0) for t, z in foam_rows if t > 0)
-    return (statistics.median(caps), statistics.median(foams), steps_c, steps_f,
+    return (statistics.median(caps), statistics.median(foams),
+            statistics.median(foams_nowrite), steps_c, steps_f, steps_nw,
             front_error(cap_rows), front_error(foam_rows), between)
-
-
-def dam_foam(n, d, cpu):
-    """dambreak.py's case with capsim's Courant number (0.5) and timed on one core."""
-    import shutil
-    shutil.rmtree(d, ignore_errors=True)
-    m, tscale = dambreak.case(n, d)
-    path = f"{d}/system/controlDict"
-    with open(path) as f:
-        text = f.read().replace("maxCo 0.2; maxAlphaCo 0.2;", "maxCo 0.5; maxAlphaCo 0.5;")
-    with open(path, "w") as f:
-        f.write(text)
-    for cmd in ("blockMesh", "setFields", "interFoam"):
-        pre = f"taskset -c {cpu} " if cmd == "interFoam" else ""
-        with open(f"{d}/log.{cmd}", "w") as log:
-            line = f". {dambreak.BASHRC} >/dev/null 2>&1; {pre}{cmd} -case {d}"
-            subprocess.run(["bash", "-c", line], stdout=log, stderr=subprocess.STDOUT, check=True)
-    with open(f"{d}/log.interFoam") as f:
-        steps = sum(1 for line in f if line.startswith("Time = "))
-    h = 4 * dambreak.A / m
-    rows = []
-    for t in sorted((x for x in os.listdir(d) if x.replace(".", "").replace("e-", "").isdigit()),
-                    key=float):
-        alpha = dambreak.read_alpha(f"{d}/{t}/alpha.water", m * m)
-        bottom = alpha[:m]
-        last = max((i for i in range(m) if bottom[i] > 1e-3), default=0)
-        rows.append((float(t) * tscale, (last + min(max(bottom[last], 0.0), 1.0)) * h / dambreak.A))
-    return rows, steps
 
 
 def pct(x, ref):
@@ -156,9 +132,9 @@ def main():
         err = lambda s: ", ".join(f"{k} {pct(s[k], TP2D[k])}" for k in ("c_min", "v_max", "y_c_end"))
         print(f"| Hysing 1, h = 1/{n} | {c:.2f} ({cs['steps']}) | {f:.2f} / {fn:.2f} ({fs['steps']}) | "
               f"{c / fn:.2f} | {err(cs)} | {err(fs)} |", flush=True)
-    c, f, sc, sf, ec, ef, between = dam(32, repeats, cpu)
-    print(f"| dam break, 32 per column | {c:.2f} ({sc}) | {f:.2f} ({sf}) | {c / f:.2f} | "
-          f"front vs Martin & Moyce {100 * ec:.1f} %; vs interFoam {100 * between:.1f} % | "
+    c, f, fn, sc, sf, sn, ec, ef, between = dam(32, repeats, cpu)
+    print(f"| dam break, 32 per column | {c:.2f} ({sc}) | {f:.2f} ({sf}) / {fn:.2f} ({sn}) | "
+          f"{c / fn:.2f} | front vs Martin & Moyce {100 * ec:.1f} %; vs interFoam {100 * between:.1f} % | "
           f"front vs Martin & Moyce {100 * ef:.1f} % |", flush=True)
 
 
