@@ -3,6 +3,7 @@
 //! contact angle on embedded surfaces ([`wetting`]). Reads the grid and the bodies'
 //! geometry; knows nothing of the flow solver's state.
 
+pub mod gravity;
 pub mod tension;
 pub mod vof;
 pub mod wetting;

@@ -249,15 +249,10 @@ impl Vof {
         n
     }
 
-    /// Fraction of the donor cell's liquid in the slab x_a in [s, s + w] (unit cell
-    /// coordinates), times w: the transported volume as a fraction of a cell.
-    fn slab(&self, c: &[f64], donor: [isize; 3], a: usize, s: f64, w: f64) -> f64 {
-        let cd = self.at(c, donor);
-        if cd <= 1e-14 || cd >= 1.0 - 1e-14 {
-            return w * cd;
-        }
-        // A donor across a periodic side is the cell it wraps to (so that both ends of
-        // a periodic face see the same flux); across other sides it is a ghost.
+    /// The in-range cell a donor index stands for: itself, or the cell it wraps to across
+    /// a periodic side (so that both ends of a periodic face see the same flux); None
+    /// across other sides (a ghost, whose fraction is taken as uniform).
+    fn resolve_donor(&self, donor: [isize; 3]) -> Option<[isize; 3]> {
         let nn = [
             self.grid.nx as isize,
             self.grid.ny as isize,
@@ -269,19 +264,93 @@ impl Vof {
                 if self.bc[2 * a + usize::from(donor[a] >= nn[a])] == Bc::Periodic {
                     donor[a] = donor[a].rem_euclid(nn[a]);
                 } else {
-                    return w * cd;
+                    return None;
                 }
             }
         }
+        Some(donor)
+    }
+
+    /// Liquid volume of the slab x_a in [s, s + w] of a unit cell cut by the plane
+    /// n . x = alpha, as a fraction of the cell.
+    fn slab_volume(&self, n: [f64; 3], alpha: f64, a: usize, s: f64, w: f64) -> f64 {
+        let d = if self.grid.is_2d() { 2 } else { 3 };
+        let mut m = n;
+        m[a] *= w;
+        w * plic::volume(&m[..d], alpha - n[a] * s)
+    }
+
+    /// Fraction of the donor cell's liquid in the slab x_a in [s, s + w] (unit cell
+    /// coordinates), times w: the transported volume as a fraction of a cell.
+    fn slab(&self, c: &[f64], donor: [isize; 3], a: usize, s: f64, w: f64) -> f64 {
+        let cd = self.at(c, donor);
+        if cd <= 1e-14 || cd >= 1.0 - 1e-14 {
+            return w * cd;
+        }
+        let Some(donor) = self.resolve_donor(donor) else {
+            return w * cd;
+        };
         let n = self.normal(c, donor);
         let d = if self.grid.is_2d() { 2 } else { 3 };
         if n[..d].iter().all(|x| *x == 0.0) {
             return w * cd;
         }
         let alpha = plic::alpha(&n[..d], cd);
-        let mut m = n;
-        m[a] *= w;
-        w * plic::volume(&m[..d], alpha - n[a] * s)
+        self.slab_volume(n, alpha, a, s, w)
+    }
+
+    /// The PLIC plane (n, alpha) of every cell of `c` that [`Vof::advect`] would cut
+    /// (0 < c < 1 and a nonzero normal), in `out[cell]` as [n_x, n_y, n_z, alpha];
+    /// alpha is NaN for the others (their slabs are uniform).
+    pub(crate) fn planes_into(&self, c: &[f64], out: &mut Vec<[f64; 4]>) {
+        let g = self.grid;
+        let d = if g.is_2d() { 2 } else { 3 };
+        out.clear();
+        out.resize(c.len(), [0.0, 0.0, 0.0, f64::NAN]);
+        out.par_chunks_mut(g.nx)
+            .with_min_len(crate::solve::par::min_rows(g.nx))
+            .enumerate()
+            .for_each(|(row, o)| {
+                let (j, k) = (row % g.ny, row / g.ny);
+                for (i, p) in o.iter_mut().enumerate() {
+                    let cd = c[g.c(i, j, k)];
+                    if cd <= 1e-14 || cd >= 1.0 - 1e-14 {
+                        continue;
+                    }
+                    let n = self.normal(c, [i as isize, j as isize, k as isize]);
+                    if n[..d].iter().all(|x| *x == 0.0) {
+                        continue;
+                    }
+                    *p = [n[0], n[1], n[2], plic::alpha(&n[..d], cd)];
+                }
+            });
+    }
+
+    /// The liquid fraction of the slab x_a in [s, s + w] of cell `donor` (unit cell
+    /// coordinates, 0 < w <= 1): [`Vof::slab`] / w, from the planes of
+    /// [`Vof::planes_into`] for the same `c`. It is the liquid share of the volume a face
+    /// velocity carries over a step, which the momentum's mass fluxes use (so that the
+    /// mass a face gains is the liquid the geometric advection will bring).
+    pub(crate) fn slab_fraction(
+        &self,
+        c: &[f64],
+        planes: &[[f64; 4]],
+        donor: [isize; 3],
+        a: usize,
+        s: f64,
+        w: f64,
+    ) -> f64 {
+        let Some(cell) = self.resolve_donor(donor) else {
+            return self.at(c, donor);
+        };
+        let id = self
+            .grid
+            .c(cell[0] as usize, cell[1] as usize, cell[2] as usize);
+        let p = planes[id];
+        if p[3].is_nan() {
+            return c[id];
+        }
+        self.slab_volume([p[0], p[1], p[2]], p[3], a, s, w) / w
     }
 
     /// Advects c over dt with face velocities `vel` (times `open`).

@@ -35,6 +35,7 @@
 //! embedded solids (cut cells) come with their own issue.
 
 use crate::grid::FaceFields;
+use crate::interface::gravity;
 use crate::interface::tension::{self, Curvature, CurvatureScratch};
 use crate::ns::padded::Padded;
 use crate::ns::{FlowError, Solver};
@@ -68,6 +69,11 @@ struct Materials {
     tension: bool,
     /// Fraction at the start of the step.
     c: Vec<f64>,
+    /// The PLIC planes of the fraction at the start of the step
+    /// ([`crate::interface::vof::Vof::planes_into`]; next to solids the fraction's
+    /// solid part continues the interface at its contact angle): where the mass fluxes
+    /// and the body force's potential find the interface.
+    planes: Vec<[f64; 4]>,
 }
 
 /// The two-phase step's fields, kept by the solver between steps so that a step
@@ -80,6 +86,10 @@ pub(crate) struct TwoPhaseScratch {
     /// Padded velocity and density components of the right-hand side.
     pv: [Padded; 3],
     pr: [Padded; 3],
+    /// Liquid share of the volume each cell face's velocity carries over the step, per
+    /// axis (b-faces), and of the volume crossing each cell's mid-plane normal to each
+    /// axis; raw and padded.
+    share: MassShares,
     /// The control-volume fluxes of one component along each axis (mass, momentum).
     flux: CvFluxes,
     rho0: FaceFields,
@@ -93,6 +103,15 @@ pub(crate) struct TwoPhaseScratch {
     v1: FaceFields,
     tmp: FaceFields,
     p_saved: Vec<f64>,
+}
+
+/// The liquid shares of the mass fluxes ([`Solver::mass_shares`]).
+#[derive(Debug, Default)]
+struct MassShares {
+    face: FaceFields,
+    mid: [Vec<f64>; 3],
+    pface: [Padded; 3],
+    pmid: [Padded; 3],
 }
 
 /// Mass and momentum fluxes through the control-volume faces of one velocity
@@ -199,33 +218,159 @@ impl Solver {
     }
 
     /// Mass and momentum fluxes through the control-volume face at +1/2 e_b of face
-    /// idx (component a): (F, F u~). `v` and `rho` are the padded components.
-    fn cv_flux(v: &[Padded], rho: &[Padded], a: usize, b: usize, idx: [isize; 3]) -> (f64, f64) {
+    /// idx (component a): (F, F u~), u~ Koren-limited from the padded components `v`.
+    /// The mass flux carries the liquid the geometric advection moves (`share`, with
+    /// `rho` = (rho_l, rho_g)): along a (the cell's mid-plane) from the cell's PLIC slab,
+    /// across (a cell-face edge) the mean of the two cell faces' fluxes it lies between,
+    /// as Bussmann, Kothe & Sicilian (ASME FEDSM2002-31125) and Rudman (Int. J. Numer.
+    /// Meth. Fluids 24, 1997) build consistent momentum on a MAC grid. An interpolated
+    /// face density instead lets a gas face next to the interface receive liquid mass
+    /// that the advection never brings: its velocity is then pulled towards the liquid's
+    /// and the light phase above a moving surface is dragged (issue 13's sloshing air).
+    fn cv_flux(
+        v: &[Padded],
+        pr: &[Padded],
+        share: &MassShares,
+        rho: (f64, f64),
+        a: usize,
+        b: usize,
+        idx: [isize; 3],
+    ) -> (f64, f64) {
         let sh = |d: isize| {
             let mut q = idx;
             q[b] += d;
             q
         };
-        let u_adv = if b == a {
-            0.5 * (v[a].at(idx) + v[a].at(sh(1)))
+        let dens = |phi: f64| rho.1 + (rho.0 - rho.1) * phi.clamp(0.0, 1.0);
+        let (u_adv, f) = if b == a {
+            let u = 0.5 * (v[a].at(idx) + v[a].at(sh(1)));
+            (u, u * dens(share.pmid[a].at(idx)))
         } else {
             let q = sh(1);
             let mut qm = q;
             qm[a] -= 1;
-            0.5 * (v[b].at(q) + v[b].at(qm))
+            let (vq, vm) = (v[b].at(q), v[b].at(qm));
+            (
+                0.5 * (vq + vm),
+                0.5 * (vq * dens(share.pface[b].at(q)) + vm * dens(share.pface[b].at(qm))),
+            )
         };
-        if u_adv == 0.0 {
+        let dir = if u_adv != 0.0 { u_adv } else { f };
+        if dir == 0.0 {
             return (0.0, 0.0);
         }
-        let (iuu, iu, id) = if u_adv > 0.0 {
+        let (iuu, iu, id) = if dir > 0.0 {
             (sh(-1), idx, sh(1))
         } else {
             (sh(2), sh(1), idx)
         };
-        let r = koren(rho[a].at(iuu), rho[a].at(iu), rho[a].at(id));
+        // The mean of two cell faces' fluxes can carry liquid from the half of a cell
+        // that belongs to the neighbouring control volume: bounded by the donor
+        // volume's own density it never drains more than that volume holds (positive
+        // densities for a Courant number below 1/2 per axis; without it a dam break's
+        // front drove face densities negative).
+        let f = if u_adv != 0.0 {
+            u_adv * (f / u_adv).clamp(rho.1, pr[a].at(iu).max(rho.1))
+        } else {
+            f
+        };
         let q = koren(v[a].at(iuu), v[a].at(iu), v[a].at(id));
-        let f = u_adv * r;
         (f, f * q)
+    }
+
+    /// The cells below and above face idx of component a (wrapped on periodic face 0).
+    #[inline]
+    fn cells_beside(n: &[usize; 3], a: usize, idx: [usize; 3]) -> ([usize; 3], [usize; 3]) {
+        let mut lo = idx;
+        lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
+        let mut hi = idx;
+        hi[a] %= n[a];
+        (lo, hi)
+    }
+
+    /// The liquid shares of the mass fluxes for velocity `v` over dt: per cell face, the
+    /// liquid fraction of the slab its velocity sweeps from the upwind cell; per cell and
+    /// axis, that of the slab crossing the cell's mid-plane with the mean of its two
+    /// faces' velocities ([`crate::interface::vof::Vof::slab_fraction`] on `c`, the
+    /// fraction whose planes are `planes`).
+    fn mass_shares(
+        &self,
+        v: &FaceFields,
+        c: &[f64],
+        planes: &[[f64; 4]],
+        dt: f64,
+        out: &mut MassShares,
+    ) {
+        let tp = self.two_phase.as_ref().expect("two-phase state");
+        let vof = &tp.vof;
+        let n = self.n();
+        let h = self.grid.h;
+        let two_d = self.grid.is_2d();
+        let g = self.grid;
+        let MassShares {
+            face,
+            mid,
+            pface,
+            pmid,
+        } = out;
+        face.fill_like(v, 0.0);
+        for b in 0..self.dims() {
+            let mut nf = n;
+            nf[b] += 1;
+            let vb = Self::comp(v, b);
+            let fb = match b {
+                0 => &mut face.x,
+                1 => &mut face.y,
+                _ => &mut face.z,
+            };
+            fb.par_chunks_mut(nf[0])
+                .with_min_len(crate::solve::par::min_rows(nf[0]))
+                .enumerate()
+                .for_each(|(row, o)| {
+                    let (j, k) = (row % nf[1], row / nf[1]);
+                    for (i, x) in o.iter_mut().enumerate() {
+                        let u = vb[Self::fi(&n, b, [i, j, k])];
+                        let w = (u.abs() * dt / h).clamp(1e-12, 1.0);
+                        let mut donor = [i as isize, j as isize, k as isize];
+                        let s = if u > 0.0 {
+                            donor[b] -= 1;
+                            1.0 - w
+                        } else {
+                            0.0
+                        };
+                        *x = vof.slab_fraction(c, planes, donor, b, s, w);
+                    }
+                });
+            let m = &mut mid[b];
+            m.clear();
+            m.resize(g.cells(), 0.0);
+            m.par_chunks_mut(n[0])
+                .with_min_len(crate::solve::par::min_rows(n[0]))
+                .enumerate()
+                .for_each(|(row, o)| {
+                    let (j, k) = (row % n[1], row / n[1]);
+                    for (i, x) in o.iter_mut().enumerate() {
+                        let lo = [i, j, k];
+                        let mut hi = lo;
+                        hi[b] += 1;
+                        let u = 0.5 * (vb[Self::fi(&n, b, lo)] + vb[Self::fi(&n, b, hi)]);
+                        let w = (u.abs() * dt / h).clamp(1e-12, 0.5);
+                        let s = if u > 0.0 { 0.5 - w } else { 0.5 };
+                        let cell = [i as isize, j as isize, k as isize];
+                        *x = vof.slab_fraction(c, planes, cell, b, s, w);
+                    }
+                });
+        }
+        let face = &*face;
+        for b in 0..self.dims() {
+            let mut e = n;
+            e[b] += 1;
+            pface[b].refill(e, two_d, Self::comp(face, b), e, |q| {
+                self.rho_at(face, b, q)
+            });
+            let m = &mid[b];
+            pmid[b].refill(n, two_d, m, n, |q| self.cell_at(m, q));
+        }
     }
 
     /// Time derivatives (R, M) of face density and momentum for velocity v and
@@ -236,8 +381,10 @@ impl Solver {
         v: &FaceFields,
         rho: &FaceFields,
         mat: &Materials,
+        dt: f64,
         pv: &mut [Padded; 3],
         pr: &mut [Padded; 3],
+        share: &mut MassShares,
         flux: &mut CvFluxes,
         drho: &mut FaceFields,
         dm: &mut FaceFields,
@@ -247,7 +394,6 @@ impl Solver {
         let dims = self.dims();
         let sigma = self.two_phase.as_ref().map_or(0.0, |t| t.sigma);
         let implicit = self.control.implicit_viscosity;
-        let two_d = self.grid.is_2d();
         let ext = |a: usize| {
             let mut e = n;
             e[a] += 1;
@@ -255,11 +401,16 @@ impl Solver {
         };
         for a in 0..dims {
             self.padded_velocity_into(&self.bc, v, a, &mut pv[a]);
-            pr[a].refill(ext(a), two_d, Self::comp(rho, a), ext(a), |q| {
+            pr[a].refill(ext(a), self.grid.is_2d(), Self::comp(rho, a), ext(a), |q| {
                 self.rho_at(rho, a, q)
             });
         }
+        self.mass_shares(v, &mat.c, &mat.planes, dt, share);
+        let tp = self.two_phase.as_ref().expect("two-phase state");
+        let dens = (tp.liquid.rho, tp.gas.rho);
         let (pv, pr) = (&pv[..dims], &pr[..dims]);
+        let share = &*share;
+        let gravity_fraction = (self.body != [0.0; 3]).then(|| self.material_fraction());
         let pmu = &mat.pmu;
         // (shaped like v; every face is written below)
         drho.fill_like(v, 0.0);
@@ -290,12 +441,23 @@ impl Solver {
                 self.stress_divergence(pv, pmu, a, ii, false)
             };
             let mut acc = -dmom / h + visc + r * self.body[a];
+            if let Some(m) = gravity_fraction {
+                // the body force's potential read at the interface (interface/gravity.rs)
+                let (lo, hi) = Self::cells_beside(&n, a, idx);
+                acc += gravity::face_correction(
+                    self.body,
+                    dens.0 - dens.1,
+                    h,
+                    a,
+                    &mat.planes,
+                    m,
+                    self.grid.c(lo[0], lo[1], lo[2]),
+                    self.grid.c(hi[0], hi[1], hi[2]),
+                );
+            }
             if mat.tension {
                 let k = &mat.kappa;
-                let mut lo = idx;
-                lo[a] = (idx[a] + n[a] - 1) % n[a]; // wraps only for periodic face 0
-                let mut hi = idx;
-                hi[a] %= n[a];
+                let (lo, hi) = Self::cells_beside(&n, a, idx);
                 let (cl, chh) = (
                     self.grid.c(lo[0], lo[1], lo[2]),
                     self.grid.c(hi[0], hi[1], hi[2]),
@@ -331,7 +493,7 @@ impl Solver {
                         for (i, o) in out.iter_mut().enumerate() {
                             let mut idx = [i as isize, j as isize, k as isize];
                             idx[b] -= 1;
-                            *o = Self::cv_flux(pv, pr, a, b, idx);
+                            *o = Self::cv_flux(pv, pr, share, dens, a, b, idx);
                         }
                     });
                 flux.extent[b] = e;
@@ -373,6 +535,7 @@ impl Solver {
             curvature,
             pv,
             pr,
+            share,
             flux,
             rho0,
             v0,
@@ -392,6 +555,7 @@ impl Solver {
         mat.mu
             .extend(self.material_fraction().iter().map(|&x| tp.viscosity(x)));
         mat.tension = tp.sigma > 0.0;
+        tp.vof.planes_into(&mat.c, &mut mat.planes);
         if mat.tension {
             tension::curvature_into(
                 &self.grid,
@@ -429,7 +593,7 @@ impl Solver {
         };
         // stage 1
         self.body_at(self.t);
-        self.two_phase_rhs(v0, rho0, mat, pv, pr, flux, r0, q0);
+        self.two_phase_rhs(v0, rho0, mat, dt, pv, pr, share, flux, r0, q0);
         rho1.assign_zip(rho0, r0, |p, q| p + dt * q);
         tmp.assign_zip(m0, q0, |p, q| p + dt * q);
         velocity(v1, tmp, rho1);
@@ -447,7 +611,7 @@ impl Solver {
         self.apply_normal_bc_to(v1);
         // stage 2 and the Heun combination (rho1 becomes rho*, m0 the momentum)
         self.body_at(self.t + dt);
-        self.two_phase_rhs(v1, rho1, mat, pv, pr, flux, r1, q1);
+        self.two_phase_rhs(v1, rho1, mat, dt, pv, pr, share, flux, r1, q1);
         tmp.assign_zip(r0, r1, |p, q| 0.5 * (p + q));
         rho1.assign_zip(rho0, tmp, |p, q| p + dt * q);
         tmp.assign_zip(q0, q1, |p, q| 0.5 * (p + q));
