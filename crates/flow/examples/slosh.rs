@@ -1,5 +1,5 @@
 //! Pulsed sloshing against linear theory: `cargo run --release -p flow --example slosh [CELLS] [T_END]`
-//! (env AIR=1 prints the far-air speeds; GAP, SIGMA, RHO_AIR change the set-up)
+//! (env AIR=1 prints the far-air speeds; GAP, SIGMA, RHO_AIR, SLIP=1 change the set-up)
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let cells: usize = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(50);
@@ -18,6 +18,7 @@ fn main() {
         air_gap: env("GAP", 2.0) as usize,
         air_density: env("RHO_AIR", 1.2),
         body: (env("BODY_R", 0.0) > 0.0).then(|| (env("BODY_R", 0.0), env("BODY_GAP", 2e-3))),
+        free_slip: env("SLIP", 0.0) > 0.0,
         ..Default::default()
     };
     let r = flow::cases::sloshing::sloshing(setup).unwrap();
@@ -42,8 +43,8 @@ fn main() {
         }
     }
     println!(
-        "cells={cells} steps={} peak sim {:.4} mm theory {:.4} mm ({:+.2} %) steepness {:.3} liquid max {:.4} m/s air far {:.4} m/s, excess over theory {:.4} ({:.1} % of the liquid max) cut-cell max {:.4} m/s interface cells {} KE max {:.3e} work {:.3e} energy change {:.3e} drift {:.1e} wall {:.1}s",
+        "cells={cells} steps={} peak sim {:.4} mm theory {:.4} mm ({:+.2} %) steepness {:.3} liquid max {:.4} m/s air far {:.4} m/s, excess over theory {:.4} ({:.1} % of the liquid max) at t {:.4} x {:.4} z {:.4} cut-cell max {:.4} m/s interface cells {} KE max {:.3e} work {:.3e} energy change {:.3e} drift {:.1e} wall {:.1}s",
         r.steps, 1e3 * r.peak.0, 1e3 * r.peak.1, 100.0 * (r.peak.0 / r.peak.1 - 1.0), r.steepness, r.liquid_speed, r.air_speed, r.air_excess,
-        100.0 * r.air_excess / r.liquid_speed, r.cut_cell_speed, r.interface_cells, r.kinetic_max, r.work, r.energy_change, r.volume_drift, t.elapsed().as_secs_f64()
+        100.0 * r.air_excess / r.liquid_speed, r.air_excess_at[0], r.air_excess_at[1], r.air_excess_at[2], r.cut_cell_speed, r.interface_cells, r.kinetic_max, r.work, r.energy_change, r.volume_drift, t.elapsed().as_secs_f64()
     );
 }

@@ -369,8 +369,8 @@ pub(super) fn dam_break_section(s: &mut Report, quick: bool) -> Result<()> {
     }
     let _ = writeln!(
         s,
-        "\nBoth codes converge to the same front, about 8 % ahead of the experiment at T = 1.2 after the \
-         shift and 2 % at T = 2.5: the simulated toe accelerates faster than the measured one early on, \
+        "\nBoth codes' fronts are furthest ahead of the experiment near T = 1.2 after the shift (7-9 %) \
+         and within 2.5 % at T = 2.5: the simulated toe accelerates faster than the measured one early on, \
          which a constant shift for the gate cannot absorb (no shift fits both the first point, T = 0.41, \
          and T = 1.19). The residual is not tuned away; capsim and interFoam differ most (4-5 %) in the \
          toe's first acceleration, T < 0.8. Finer grids: `cargo run --release -p flow --example dambreak N \

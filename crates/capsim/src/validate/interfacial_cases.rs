@@ -524,9 +524,13 @@ pub(super) fn sloshing_section(s: &mut Report, figs: &Path, quick: bool) -> Resu
          the column next to each wall. Targets: the peak wall elevation over the run within 5 % of the \
          theory's; liquid volume to 1e-10; no energy created (energy change <= work of the body force); the \
          interface at most 2 cells thick; the air more than two cells from any liquid no faster than the \
-         two-layer potential theory at the same place and time by more than 5 % of the liquid's peak speed.\n\n\
-         | cells (h) | t_end | steps | peak wall elevation | theory | error | theory's steepness max_n k_n abs(eta_n) | liquid peak speed | far-air speed | its excess over theory | interface cells | max KE | work | energy change | volume drift | wall s |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+         two-layer potential theory at the same place and time by more than 5 % of the liquid's peak speed. \
+         The step's mass fluxes carry the liquid of the geometric advection's slabs and the body force's \
+         potential is read at the interface (`flow::interface::gravity`): without them a light face next to the \
+         surface gained liquid mass the advection never brings and felt the liquid's weight half a cell off, \
+         and the air above the waves was dragged (see docs/STATUS.md, session 11).\n\n\
+         | cells (h) | t_end | steps | peak wall elevation | theory | error | theory's steepness max_n k_n abs(eta_n) | liquid peak speed | far-air speed | its excess over theory | where: t, x from the left wall / height above the still level | interface cells | max KE | work | energy change | volume drift | wall s |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let runs: &[(usize, f64)] = if quick {
         &[(25, 0.2)]
@@ -545,7 +549,7 @@ pub(super) fn sloshing_section(s: &mut Report, figs: &Path, quick: bool) -> Resu
         let err = r.peak.0 / r.peak.1 - 1.0;
         let _ = writeln!(
             s,
-            "| {cells} ({:.0} mm) | {t_end} | {} | {:.4} mm | {:.4} mm | {:+.2} % | {:.3} | {:.4} m/s | {:.4} m/s | {:.4} m/s ({:.0} %) | {} | {:.3e} J/m | {:.3e} J/m | {:.3e} J/m | {:.1e} | {wall:.0} |",
+            "| {cells} ({:.0} mm) | {t_end} | {} | {:.4} mm | {:.4} mm | {:+.2} % | {:.3} | {:.4} m/s | {:.4} m/s | {:.4} m/s ({:.0} %) | {:.3} s, {:.0} / {:.0} mm | {} | {:.3e} J/m | {:.3e} J/m | {:.3e} J/m | {:.1e} | {wall:.0} |",
             100.0 / cells as f64,
             r.steps,
             1e3 * r.peak.0,
@@ -556,6 +560,9 @@ pub(super) fn sloshing_section(s: &mut Report, figs: &Path, quick: bool) -> Resu
             r.air_speed,
             r.air_excess,
             100.0 * r.air_excess / r.liquid_speed,
+            r.air_excess_at[0],
+            1e3 * r.air_excess_at[1],
+            1e3 * r.air_excess_at[2],
             r.interface_cells,
             r.kinetic_max,
             r.work,

@@ -53,6 +53,8 @@ pub struct SloshingSetup {
     /// An embedded disc (a capsule's cross-section) at the tank's middle: (radius, gap
     /// between it and the floor) \[m\]. With it the viscous stress is implicit.
     pub body: Option<(f64, f64)>,
+    /// Free-slip walls (the theory's) instead of no-slip ones (the tank's).
+    pub free_slip: bool,
 }
 
 impl Default for SloshingSetup {
@@ -67,6 +69,7 @@ impl Default for SloshingSetup {
             air_gap: 2,
             air_density: 1.2,
             body: None,
+            free_slip: false,
         }
     }
 }
@@ -97,6 +100,9 @@ pub struct Sloshing {
     /// Largest excess of that air speed over the two-layer linear theory's at the same
     /// cells and time \[m/s\] (the air's own flow, displaced by the waves, is physical).
     pub air_excess: f64,
+    /// Where and when that largest excess was: (t, x from the left wall, height above
+    /// the still level) \[s, m, m\].
+    pub air_excess_at: [f64; 3],
     /// Largest |u| in cut cells (partly solid) of the embedded body, if any \[m/s\].
     pub cut_cell_speed: f64,
     /// Most cells per column with 1e-3 < c < 1 - 1e-3 at any time (1-2: sharp).
@@ -227,7 +233,11 @@ pub fn solver_for(setup: &SloshingSetup) -> Result<(Solver, f64), FlowError> {
     let h = l / setup.cells as f64;
     let ny = (height / h).round() as usize;
     let grid = Grid::new_2d(setup.cells, ny, h);
-    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let wall = if setup.free_slip {
+        Bc::FreeSlip
+    } else {
+        Bc::Wall { velocity: [0.0; 3] }
+    };
     let water = Fluid {
         rho: 1000.0,
         mu: 1e-3,
@@ -350,6 +360,7 @@ pub fn sloshing(setup: SloshingSetup) -> Result<Sloshing, FlowError> {
         liquid_speed: 0.0,
         air_speed: 0.0,
         air_excess: 0.0,
+        air_excess_at: [0.0; 3],
         air_series: Vec::new(),
         cut_cell_speed: 0.0,
         interface_cells: 0,
@@ -415,7 +426,10 @@ pub fn sloshing(setup: SloshingSetup) -> Result<Sloshing, FlowError> {
                     out.air_speed = out.air_speed.max(speed);
                     let (xc, z) = ((i as f64 + 0.5) * h, (j as f64 + 0.5) * h - d);
                     let theory = modes.air_speed(xc, z, height - d);
-                    out.air_excess = out.air_excess.max(speed - theory);
+                    if speed - theory > out.air_excess {
+                        out.air_excess = speed - theory;
+                        out.air_excess_at = [s.t, xc, z];
+                    }
                     air_step = air_step.max(speed);
                     theory_step = theory_step.max(theory);
                 }
