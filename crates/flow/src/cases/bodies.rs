@@ -568,17 +568,12 @@ mod tests {
 
     #[test]
     fn still_tank_buoyancy_and_rest() {
-        // fully submerged and floating discs at 64 cells: -0.10 %. The flow stays at
-        // rest to round-off away from solids; where the surface meets the floating
-        // disc the body force's potential is read from the fraction's solid part (the
-        // interface continued into the solid at its contact angle), which a cut cell
-        // holds only approximately: a bounded current of ~1e-7 m/s there (it was
-        // round-off with the potential at cell centres, which puts the liquid's weight
-        // up to half a cell away from the surface everywhere: interface/gravity.rs)
-        for (y, u_bound) in [(0.35, 1e-12), (0.6, 1e-6)] {
+        // fully submerged and floating discs at 64 cells: -0.10 %; the flow stays
+        // at rest to round-off
+        for y in [0.35, 0.6] {
             let r = buoyancy_tank(2, 64, y).unwrap();
             assert!((r.force / r.exact - 1.0).abs() < 5e-3, "{r:?}");
-            assert!(r.u_max < u_bound, "{r:?}");
+            assert!(r.u_max < 1e-12, "{r:?}");
             assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
         }
     }

@@ -223,10 +223,13 @@ mod tests {
     #[test]
     fn dam_break_front_follows_interfoam_on_the_same_grid() {
         // Peer check: interFoam on the same 16-cells-per-a grid, front measured the
-        // same way. The two codes differ by up to 5.1 % (the toe's early acceleration,
-        // T ~ 0.7) and by 2.1 % after T = 1.5; a wrong density ratio, gravity or
+        // same way. The two codes differ by up to 4.5 % (the toe's early acceleration,
+        // T ~ 0.7) and by 3.0 % after T = 1.5; a wrong density ratio, gravity or
         // floor condition moves the front by far more (no shift: 18 % from the
-        // experiment).
+        // experiment). (The late bound was 3 % with the cell-centre body-force
+        // potential, 2.1 % then: read at the interface, capsim's late front moved
+        // towards the experiment, +0.8 % at T = 2.5 against interFoam's +2.2 %, and
+        // so 1 point away from interFoam.)
         let d = dam_break(16, 0.0).unwrap();
         let of = interfoam_dam_break(16).unwrap();
         let (diff, at) = largest_relative_difference(&d.front, &of, 0.0, 2.5);
@@ -236,7 +239,7 @@ mod tests {
         );
         let (late, at) = largest_relative_difference(&d.front, &of, 1.5, 2.5);
         assert!(
-            late < 0.03,
+            late < 0.035,
             "front differs from interFoam by {late} at T = {at}"
         );
     }

@@ -497,6 +497,12 @@ mod tests {
             r.work
         );
         assert!(r.interface_cells <= 2, "{}", r.interface_cells);
+        // The air far from the surface (issue 13): 51 % of the liquid's peak speed
+        // above two-layer theory with interpolated mass fluxes and the cell-centre
+        // potential (commit 3ae2c2f), 13 % with the geometric mass fluxes and the
+        // potential at the interface (the issue's 5 % is not met yet: docs/STATUS.md).
+        let excess = r.air_excess / r.liquid_speed;
+        assert!(excess < 0.25, "far air {excess} at {:?}", r.air_excess_at);
     }
 
     #[test]

@@ -26,35 +26,69 @@
 //!   -[rho] (phi_f / [rho] - (G.x)_f) (c_R - c_L) / h
 //!
 //! to the body force, so that the total is the gradient plus the interface-potential
-//! force. The interface point of a cell is the foot of the perpendicular from its
-//! centre to its PLIC plane. The pressure keeps its meaning (the full pressure,
+//! force. The interface point of a cell is where its PLIC plane crosses the line through
+//! its centre along the normal's largest component ([`interface_points`]). The pressure
+//! keeps its meaning (the full pressure,
 //! hydrostatic part included): only a force local to the interface is added. A flat
 //! interface at rest under G normal to it has the same potential in every cell, so the
 //! correction vanishes and the hydrostatic balance stays exact.
+//!
+//! **Solids.** The step leaves the correction out when the grid holds embedded solids.
+//! Balance needs one potential along a flat surface, and where the surface meets a
+//! solid the cut cells' fractions (their solid parts continue the interface at the
+//! contact angle) give the interface point only approximately: a floating sphere in a
+//! still tank at 32 cells per unit (3-D) reached 0.06 m/s in 20 ms with it, against
+//! 3e-5 m/s without (a 2-D disc at 16 cells: 0.045 against 4e-5; exact either way at 32
+//! and 64 cells in 2-D), and a towed capsule's largest speed rose by a third. Cut cells
+//! taking their fluid neighbours' interface points instead (tried) did not help. With
+//! solids the potential stays at the cell centres, as before.
 
-/// Offset of a cell's interface point from its centre along G, G . (x_i - x_c) \[m^2/s^2\],
-/// from its PLIC plane [n, alpha] (unit-cell coordinates, the liquid under n . x <=
-/// alpha, as [`crate::interface::vof::Vof::planes_into`] gives; None where alpha is
-/// NaN: a cell without an interface).
-#[inline]
-pub fn interface_offset(plane: &[f64; 4], g: [f64; 3], h: f64) -> Option<f64> {
-    let [nx, ny, nz, alpha] = *plane;
-    if alpha.is_nan() {
-        return None;
-    }
-    let nn = nx * nx + ny * ny + nz * nz;
-    if nn == 0.0 {
-        return None;
-    }
-    // the centre (1/2, 1/2, 1/2) moved along n onto n . x = alpha
-    let t = (alpha - 0.5 * (nx + ny + nz)) / nn;
-    Some(h * t * (g[0] * nx + g[1] * ny + g[2] * nz))
+use crate::grid::Grid;
+
+/// Marks a cell without an interface point in [`interface_points`].
+pub const NO_POINT: [f64; 3] = [f64::NAN; 3];
+
+/// Each cell's interface point relative to its centre, x_i - x_c \[m\] ([`NO_POINT`]
+/// for cells without one), from the PLIC planes [n, alpha] of the fraction (unit-cell
+/// coordinates, the liquid under n . x <= alpha, alpha NaN where there is no plane:
+/// [`crate::interface::vof::Vof::planes_into`]).
+///
+/// The point is where the plane crosses the line through the centre along the normal's
+/// largest component d (the height-function direction). Where the plane crosses both
+/// faces normal to each other axis its height on that line is the fraction itself,
+/// whatever the plane's tilt, so a flat surface whose Youngs normals are slightly off
+/// still gets one potential; on any straight interface the point lies on it.
+pub fn interface_points(grid: &Grid, planes: &[[f64; 4]], out: &mut Vec<[f64; 3]>) {
+    let h = grid.h;
+    out.clear();
+    out.extend(planes.iter().map(|p| {
+        let [nx, ny, nz, alpha] = *p;
+        if alpha.is_nan() {
+            return NO_POINT;
+        }
+        let n = [nx, ny, nz];
+        let d = (0..3).fold(0, |b, i| if n[i].abs() > n[b].abs() { i } else { b });
+        if n[d] == 0.0 {
+            return NO_POINT;
+        }
+        // n_d x_d + sum_{t != d} n_t / 2 = alpha on the centre line
+        let rest: f64 = (0..3).filter(|&t| t != d).map(|t| 0.5 * n[t]).sum();
+        let mut x = [0.0; 3];
+        x[d] = h * ((alpha - rest) / n[d] - 0.5);
+        x
+    }));
 }
 
 /// The correction on face a between cells `lo` and `hi` (per unit volume, \[N/m^3\]):
 /// the body force rho_f G with the potential read at the interface (module docs).
-/// `m` is the material fraction the face densities come from and `planes` its PLIC
-/// planes; `drho` = rho_l - rho_g.
+/// `m` is the material fraction the face densities come from, `points` the cells'
+/// interface points ([`interface_points`]) from the fraction `c`; `drho` = rho_l - rho_g.
+///
+/// The face's potential is the mean of the two cells' interface potentials weighted by
+/// c (1 - c): a full cell under the surface whose fraction drops below 1 by round-off
+/// gets a plane on its top face, and an unweighted mean would halve the potential of
+/// the face above it at once, where the fraction difference is not small; weighted,
+/// the potential is continuous in the fractions.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub fn face_correction(
@@ -62,27 +96,39 @@ pub fn face_correction(
     drho: f64,
     h: f64,
     a: usize,
-    planes: &[[f64; 4]],
+    points: &[[f64; 3]],
+    c: &[f64],
     m: &[f64],
     lo: usize,
     hi: usize,
 ) -> f64 {
-    let dc = m[hi] - m[lo];
-    if dc == 0.0 {
+    let dm = m[hi] - m[lo];
+    if dm == 0.0 {
         return 0.0;
     }
-    // phi_f / [rho] - G . x_face, with x_lo = x_face - h/2 e_a and x_hi = x_face + h/2 e_a
-    let off = match (
-        interface_offset(&planes[lo], g, h),
-        interface_offset(&planes[hi], g, h),
-    ) {
-        (Some(x), Some(y)) => 0.5 * (x + y),
-        (Some(x), None) => x - 0.5 * h * g[a],
-        (None, Some(y)) => y + 0.5 * h * g[a],
-        // the interface on the face itself: its potential is the face's
-        (None, None) => 0.0,
+    // G . (x_i - x_face) of a cell whose centre is `side` half cells from the face
+    let phi = |i: usize, side: f64| -> (f64, f64) {
+        let p = points[i];
+        if p[0].is_nan() {
+            return (0.0, 0.0);
+        }
+        let x = c[i].clamp(0.0, 1.0);
+        let w = x * (1.0 - x);
+        (
+            w,
+            w * (g[0] * p[0] + g[1] * p[1] + g[2] * p[2] + side * 0.5 * h * g[a]),
+        )
     };
-    -drho * off * dc / h
+    let (wl, pl) = phi(lo, -1.0);
+    let (wh, ph) = phi(hi, 1.0);
+    // phi_f / [rho] - G . x_face; with neither cell holding the interface it lies on
+    // the face itself, whose potential is the face's
+    let off = if wl + wh > 0.0 {
+        (pl + ph) / (wl + wh)
+    } else {
+        0.0
+    };
+    -drho * off * dm / h
 }
 
 #[cfg(test)]
@@ -90,40 +136,43 @@ mod tests {
     use super::*;
     use crate::grid::plic;
 
-    /// The plane of a flat layer: liquid up to height z0 in a cell [0, 1]^2 (unit
-    /// coordinates), normal pointing up.
-    fn layer(z0: f64) -> [f64; 4] {
-        let n = [0.0, 1.0];
-        [0.0, 1.0, 0.0, plic::alpha(&n, z0)]
-    }
-
     #[test]
-    fn interface_point_of_a_flat_layer_is_its_surface() {
-        // liquid up to 0.8 of the cell: the surface is 0.3 h above the centre; under
-        // G = (0, -g) its potential offset is -g 0.3 h
-        let (g, h) = (9.81, 2e-3);
-        let off = interface_offset(&layer(0.8), [0.0, -g, 0.0], h).unwrap();
-        assert!((off - (-g * 0.3 * h)).abs() < 1e-12 * g * h, "{off}");
-        assert_eq!(
-            interface_offset(&[0.0, 0.0, 0.0, f64::NAN], [0.0, -g, 0.0], h),
-            None
-        );
+    fn interface_point_of_a_flat_layer_is_its_surface_whatever_the_tilt() {
+        // liquid up to 0.8 of the cell: the surface is 0.3 h above the centre; a normal
+        // tilted by 0.1 with the same fraction crosses the centre line at the same height
+        let (g, h) = (Grid::new_2d(1, 1, 2e-3), 2e-3);
+        for tilt in [0.0, 0.1] {
+            let n = [tilt / (1.0 + tilt), 1.0 / (1.0 + tilt)];
+            let plane = [n[0], n[1], 0.0, plic::alpha(&n, 0.8)];
+            let mut pts = Vec::new();
+            interface_points(&g, &[plane], &mut pts);
+            assert!(
+                (pts[0][1] - 0.3 * h).abs() < 1e-12 * h,
+                "{tilt}: {:?}",
+                pts[0]
+            );
+            assert_eq!(pts[0][0], 0.0);
+        }
+        let mut pts = Vec::new();
+        interface_points(&g, &[[0.0, 0.0, 0.0, f64::NAN]], &mut pts);
+        assert!(pts[0][0].is_nan());
     }
 
-    /// The face forces (body force plus correction) of a 2-D n x n grid cut by the
-    /// straight interface n_hat . x = d, the liquid below, under gravity G; and their
-    /// largest circulation around the loops through four cell centres (zero for a
-    /// discrete gradient, which the projection absorbs: the fluid stays at rest).
+    /// The face forces (body force plus correction) of a 2-D grid cut by the straight
+    /// interface n_hat . x = d, the liquid below, under gravity G; and their largest
+    /// circulation around the loops through four cell centres (zero for a discrete
+    /// gradient, which the projection absorbs: the fluid stays at rest).
     fn largest_circulation(n_hat: [f64; 2], d: f64, g: [f64; 3], corrected: bool) -> f64 {
         let (cells, h, rl, rg) = (12usize, 1e-3, 1000.0, 1.2);
-        let id = |i: usize, j: usize| i + cells * j;
+        let grid = Grid::new_2d(cells, cells, h);
+        let id = |i: usize, j: usize| grid.c(i, j, 0);
         let l1 = n_hat[0].abs() + n_hat[1].abs();
         let n = [n_hat[0] / l1, n_hat[1] / l1];
         let mut m = vec![0.0; cells * cells];
         let mut planes = vec![[0.0, 0.0, 0.0, f64::NAN]; cells * cells];
         for j in 0..cells {
             for i in 0..cells {
-                // the line in unit coordinates of cell (i, j): n . x <= (d / h - n . corner) / l1
+                // the line in unit coordinates of cell (i, j)
                 let alpha = (d / h - n_hat[0] * i as f64 - n_hat[1] * j as f64) / l1;
                 let v = plic::volume(&n, alpha);
                 m[id(i, j)] = v;
@@ -132,10 +181,12 @@ mod tests {
                 }
             }
         }
+        let mut points = Vec::new();
+        interface_points(&grid, &planes, &mut points);
         let rho = |c: f64| rg + (rl - rg) * c;
         let force = |a: usize, lo: usize, hi: usize| {
             let f = 0.5 * (rho(m[lo]) + rho(m[hi])) * g[a];
-            let c = face_correction(g, rl - rg, h, a, &planes, &m, lo, hi);
+            let c = face_correction(g, rl - rg, h, a, &points, &m, &m, lo, hi);
             f + if corrected { c } else { 0.0 }
         };
         let mut worst = 0.0f64;

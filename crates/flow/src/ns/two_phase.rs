@@ -74,6 +74,8 @@ struct Materials {
     /// solid part continues the interface at its contact angle): where the mass fluxes
     /// and the body force's potential find the interface.
     planes: Vec<[f64; 4]>,
+    /// Each cell's interface point ([`gravity::interface_points`]).
+    points: Vec<[f64; 3]>,
 }
 
 /// The two-phase step's fields, kept by the solver between steps so that a step
@@ -410,7 +412,9 @@ impl Solver {
         let dens = (tp.liquid.rho, tp.gas.rho);
         let (pv, pr) = (&pv[..dims], &pr[..dims]);
         let share = &*share;
-        let gravity_fraction = (self.body != [0.0; 3]).then(|| self.material_fraction());
+        // (not with embedded solids: interface/gravity.rs, "Solids")
+        let gravity_fraction =
+            (self.body != [0.0; 3] && self.embedded.is_none()).then(|| self.material_fraction());
         let pmu = &mat.pmu;
         // (shaped like v; every face is written below)
         drho.fill_like(v, 0.0);
@@ -449,7 +453,8 @@ impl Solver {
                     dens.0 - dens.1,
                     h,
                     a,
-                    &mat.planes,
+                    &mat.points,
+                    &mat.c,
                     m,
                     self.grid.c(lo[0], lo[1], lo[2]),
                     self.grid.c(hi[0], hi[1], hi[2]),
@@ -556,6 +561,9 @@ impl Solver {
             .extend(self.material_fraction().iter().map(|&x| tp.viscosity(x)));
         mat.tension = tp.sigma > 0.0;
         tp.vof.planes_into(&mat.c, &mut mat.planes);
+        if self.embedded.is_none() {
+            gravity::interface_points(&self.grid, &mat.planes, &mut mat.points);
+        }
         if mat.tension {
             tension::curvature_into(
                 &self.grid,
