@@ -340,7 +340,18 @@ impl Solver {
                         } else {
                             0.0
                         };
-                        *x = vof.slab_fraction(c, planes, donor, b, s, w);
+                        // (an in-range donor without a plane: its own fraction)
+                        let inside = donor[b] >= 0 && (donor[b] as usize) < n[b];
+                        let id = if inside {
+                            g.c(donor[0] as usize, donor[1] as usize, donor[2] as usize)
+                        } else {
+                            0
+                        };
+                        *x = if inside && planes[id][3].is_nan() {
+                            c[id]
+                        } else {
+                            vof.slab_fraction(c, planes, donor, b, s, w)
+                        };
                     }
                 });
             let m = &mut mid[b];
@@ -358,8 +369,13 @@ impl Solver {
                         let u = 0.5 * (vb[Self::fi(&n, b, lo)] + vb[Self::fi(&n, b, hi)]);
                         let w = (u.abs() * dt / h).clamp(1e-12, 0.5);
                         let s = if u > 0.0 { 0.5 - w } else { 0.5 };
-                        let cell = [i as isize, j as isize, k as isize];
-                        *x = vof.slab_fraction(c, planes, cell, b, s, w);
+                        let id = g.c(i, j, k);
+                        *x = if planes[id][3].is_nan() {
+                            c[id]
+                        } else {
+                            let cell = [i as isize, j as isize, k as isize];
+                            vof.slab_fraction(c, planes, cell, b, s, w)
+                        };
                     }
                 });
         }
