@@ -1,10 +1,10 @@
 //! A uniform body acceleration (gravity, and in a moving frame -A(t)) acting on the
 //! one-fluid density, with its potential taken at the interface (well balanced).
 //!
-//! The two-phase step applies rho_f G on each face, rho_f = rho_g + [rho] c_f with c_f
+//! The two-phase step applies rho_f G on each face, rho_f = rho_g + \[rho\] c_f with c_f
 //! the mean of the two cells' fractions. Discretely that equals, exactly,
 //!
-//!   rho_f G_a = D_a(rho G.x) - [rho] (G.x)_f (c_R - c_L) / h,
+//!   rho_f G_a = D_a(rho G.x) - \[rho\] (G.x)_f (c_R - c_L) / h,
 //!
 //! with x the cell centres, (G.x)_f the mean of the two centres' (the face's), and D_a
 //! the pressure's own face difference: the first part is a gradient, which the
@@ -12,22 +12,22 @@
 //! balanced-force form of surface tension. Its potential G.x is thus read at the centre
 //! of the cell that holds the interface, up to half a cell from the interface itself. In
 //! a nearly empty cell above a wave that misplaces the liquid's hydrostatic pressure by
-//! up to [rho] |G| h / 2, and the light face there, carrying a few per cent of the
+//! up to \[rho\] |G| h / 2, and the light face there, carrying a few per cent of the
 //! liquid's density, is accelerated by the error some fifty times more than the liquid:
 //! a jet of air along the surface (0.24 m/s over a 0.005 m/s wave in the pulsed tank at
 //! 2 mm cells), which drives the air above it.
 //!
 //! The correction reads the potential at the interface instead, as the "reduced
 //! gravity" formulation does (Popinet, Annu. Rev. Fluid Mech. 50, 2018, sect. 3.4; the
-//! potential phi = [rho] G.(x - Z) on the interface, Basilisk's reduced.h): a face
+//! potential phi = \[rho\] G.(x - Z) on the interface, Basilisk's reduced.h): a face
 //! between cells holding the interface takes the mean of their interface potentials
 //! (the one cell's where only one holds it), and adds
 //!
-//!   -[rho] (phi_f / [rho] - (G.x)_f) (c_R - c_L) / h
+//!   -\[rho\] (phi_f / \[rho\] - (G.x)_f) (c_R - c_L) / h
 //!
 //! to the body force, so that the total is the gradient plus the interface-potential
 //! force. The interface point of a cell is where its PLIC plane crosses the line through
-//! its centre along the normal's largest component ([`interface_points`]). The pressure
+//! its centre along the normal's largest component (`interface_points`). The pressure
 //! keeps its meaning (the full pressure,
 //! hydrostatic part included): only a force local to the interface is added. A flat
 //! interface at rest under G normal to it has the same potential in every cell, so the
@@ -46,7 +46,7 @@
 use crate::grid::Grid;
 
 /// Marks a cell without an interface point in [`interface_points`].
-pub const NO_POINT: [f64; 3] = [f64::NAN; 3];
+pub(crate) const NO_POINT: [f64; 3] = [f64::NAN; 3];
 
 /// Each cell's interface point relative to its centre, x_i - x_c \[m\] ([`NO_POINT`]
 /// for cells without one), from the PLIC planes [n, alpha] of the fraction (unit-cell
@@ -58,7 +58,7 @@ pub const NO_POINT: [f64; 3] = [f64::NAN; 3];
 /// faces normal to each other axis its height on that line is the fraction itself,
 /// whatever the plane's tilt, so a flat surface whose Youngs normals are slightly off
 /// still gets one potential; on any straight interface the point lies on it.
-pub fn interface_points(grid: &Grid, planes: &[[f64; 4]], out: &mut Vec<[f64; 3]>) {
+pub(crate) fn interface_points(grid: &Grid, planes: &[[f64; 4]], out: &mut Vec<[f64; 3]>) {
     let h = grid.h;
     out.clear();
     out.extend(planes.iter().map(|p| {
@@ -91,7 +91,7 @@ pub fn interface_points(grid: &Grid, planes: &[[f64; 4]], out: &mut Vec<[f64; 3]
 /// the potential is continuous in the fractions.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-pub fn face_correction(
+pub(crate) fn face_correction(
     g: [f64; 3],
     drho: f64,
     h: f64,
@@ -121,7 +121,7 @@ pub fn face_correction(
     };
     let (wl, pl) = phi(lo, -1.0);
     let (wh, ph) = phi(hi, 1.0);
-    // phi_f / [rho] - G . x_face; with neither cell holding the interface it lies on
+    // phi_f / \[rho\] - G . x_face; with neither cell holding the interface it lies on
     // the face itself, whose potential is the face's
     let off = if wl + wh > 0.0 {
         (pl + ph) / (wl + wh)
