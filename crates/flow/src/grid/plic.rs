@@ -41,6 +41,24 @@ pub fn volume(n: &[f64], alpha: f64) -> f64 {
         comps[kept] = x;
         kept += 1;
     }
+    // A component far below the others enters the formulas below through differences
+    // of O(1) powers divided by it (by the product of two in 3-D): at 1e-8 of the sum the
+    // volume came out O(1) wrong. There the volume is the mean of the cross-sections'
+    // volumes over that axis instead, integrated exactly (`averaged`).
+    // (its rounding error is ~1e-16 sum / p in 2-D, ~1e-16 sum^2 / (p q) in 3-D for the
+    // two smallest p <= q: switch where that would pass 1e-13)
+    let ill = match kept {
+        2 => comps[0].min(comps[1]) < 1e-3 * sum,
+        3 => {
+            let mut c = [comps[0], comps[1], comps[2]];
+            c.sort_by(f64::total_cmp);
+            c[0] * c[1] < 1e-4 * sum * sum
+        }
+        _ => false,
+    };
+    if ill {
+        return averaged(&comps[..kept], a);
+    }
     let v = match kept {
         0 => 1.0,
         1 => a / comps[0],
@@ -66,6 +84,61 @@ pub fn volume(n: &[f64], alpha: f64) -> f64 {
         }
     };
     v.clamp(0.0, 1.0)
+}
+
+/// Volume fraction of the unit cube under c . x <= a for c > 0 componentwise, as the mean
+/// over the smallest component's axis of the cross-sections' volumes,
+/// (1/p) int_{a-p}^{a} V_{d-1}(b) db. V_{d-1} is one polynomial of degree d - 1 between
+/// its kinks (the sums of subsets of the other components), so splitting there and
+/// using 2-point Gauss-Legendre on each piece is exact; every step is an average of
+/// values in [0, 1], which keeps it well conditioned however small p is.
+fn averaged(c: &[f64], a: f64) -> f64 {
+    let d = c.len();
+    if d == 1 {
+        return (a / c[0]).clamp(0.0, 1.0);
+    }
+    let (small, &p) = c
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))
+        .expect("d >= 1");
+    let mut rest = [0.0f64; 2];
+    let mut k = 0;
+    for (i, &x) in c.iter().enumerate() {
+        if i != small {
+            rest[k] = x;
+            k += 1;
+        }
+    }
+    let rest = &rest[..k];
+    // the kinks of V_{d-1} (0, each component, their sum) as offsets s = a - b in
+    // (0, p); pieces measured in s, so that their lengths add up to p exactly
+    let mut cuts = [0.0f64; 6];
+    let mut n = 1;
+    let sums: [f64; 4] = if k == 1 {
+        [0.0, rest[0], f64::NAN, f64::NAN]
+    } else {
+        [0.0, rest[0], rest[1], rest[0] + rest[1]]
+    };
+    for &x in sums.iter().filter(|x| !x.is_nan()) {
+        let off = a - x;
+        if off > 0.0 && off < p {
+            cuts[n] = off;
+            n += 1;
+        }
+    }
+    cuts[n] = p;
+    let cuts = &mut cuts[..=n];
+    cuts.sort_by(f64::total_cmp);
+    let g = 0.5 / 3f64.sqrt();
+    let mut sum = 0.0;
+    for w in cuts.windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        let (mid, len) = (0.5 * (lo + hi), hi - lo);
+        // (the cross-sections through `volume`: its closed form unless ill-conditioned too)
+        sum += 0.5 * len * (volume(rest, a - (mid - g * len)) + volume(rest, a - (mid + g * len)));
+    }
+    (sum / p).clamp(0.0, 1.0)
 }
 
 /// The plane constant alpha with volume(n, alpha) = v, for 0 < v < 1.
@@ -102,6 +175,47 @@ pub fn alpha(n: &[f64], v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nearly_axis_aligned_planes_are_accurate() {
+        // A plane tilted by t along x and z crosses all four side faces: its volume is
+        // its height at the centre, (alpha - (n_x + n_z) / 2) / n_y, for any t. With
+        // the 3-D formula down to a 1e-12 cut-off (before) the volume came out O(1)
+        // wrong at t = 1e-8 (differences of O(1) cubes divided by n_x n_z), and alpha
+        // 6e-6 off at t = 1e-5.
+        for t in [1e-3, 1e-5, 1e-6, 1e-8, 1e-10, 1e-13] {
+            let s = 1.0 + 2.0 * t;
+            let n = [t / s, 1.0 / s, t / s];
+            for v in [0.2, 0.5, 0.93] {
+                let exact_alpha = v * n[1] + 0.5 * (n[0] + n[2]);
+                let got = volume(&n, exact_alpha);
+                assert!((got - v).abs() < 1e-9, "t {t}, v {v}: {got}");
+                let a = alpha(&n, v);
+                assert!((a - exact_alpha).abs() < 1e-9, "t {t}, v {v}: alpha {a}");
+            }
+        }
+        // the exact averaging agrees with the closed form where both are well conditioned
+        for n in [[0.02, 0.3, 0.68], [0.2, 0.3, 0.5]] {
+            for i in 1..100 {
+                let a = i as f64 / 100.0;
+                let (x, y) = (averaged(&n, a), volume(&n, a));
+                assert!((x - y).abs() < 1e-13, "{n:?} {a}: {x} vs {y}");
+            }
+        }
+        // and near a corner (the plane does not cross both x faces) still bounded and
+        // continuous in alpha
+        let n = [1e-6, 0.5, 0.5 - 1e-6];
+        let mut last = 0.0;
+        for i in 0..=2000 {
+            let a = i as f64 / 2000.0;
+            let v = volume(&n, a);
+            assert!(
+                (0.0..=1.0).contains(&v) && v >= last - 1e-15,
+                "{a}: {v} after {last}"
+            );
+            last = v;
+        }
+    }
 
     #[test]
     fn known_volumes() {
