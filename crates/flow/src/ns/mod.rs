@@ -18,6 +18,7 @@ mod boundary;
 pub mod builder;
 pub mod coupling;
 pub mod loads;
+mod momentum_flux;
 mod padded;
 mod setup;
 mod single_phase;
