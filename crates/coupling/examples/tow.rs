@@ -68,4 +68,54 @@ fn main() {
             );
         }
     }
+    where_fastest(f.solver());
+}
+
+/// The largest cell speed in the air (c < 1e-3), in the liquid (c > 1 - 1e-3) and in
+/// between, with where it is (cell indices, height above the grid's floor) and the
+/// cell's open fraction.
+fn where_fastest(s: &flow::Solver) {
+    let g = s.grid;
+    let tp = s.two_phase.as_ref().expect("two-phase");
+    let open = s.embedded.as_ref().map(|e| &e.fractions.cell);
+    let mut best = [(0.0f64, [0usize; 3], [0.0f64; 3]); 3];
+    for k in 0..g.nz {
+        for j in 0..g.ny {
+            for i in 0..g.nx {
+                let id = g.c(i, j, k);
+                if open.is_some_and(|o| o[id] <= 0.0) {
+                    continue;
+                }
+                let u = 0.5 * (s.vel.x[g.fx(i, j, k)] + s.vel.x[g.fx(i + 1, j, k)]);
+                let v = 0.5 * (s.vel.y[g.fy(i, j, k)] + s.vel.y[g.fy(i, j + 1, k)]);
+                let w = 0.5 * (s.vel.z[g.fz(i, j, k)] + s.vel.z[g.fz(i, j, k + 1)]);
+                let sp = (u * u + v * v + w * w).sqrt();
+                let c = tp.vof.c[id];
+                let b = if c < 1e-3 {
+                    0
+                } else if c > 1.0 - 1e-3 {
+                    2
+                } else {
+                    1
+                };
+                if sp > best[b].0 {
+                    best[b] = (sp, [i, j, k], [u, v, w]);
+                }
+            }
+        }
+    }
+    for (name, (sp, [i, j, k], uvw)) in ["air", "interface", "liquid"].iter().zip(best) {
+        let id = g.c(i, j, k);
+        println!(
+            "fastest {name}: {sp:.3e} m/s ({:.2e}, {:.2e}, {:.2e}) at cell ({i}, {j}, {k}) of {}x{}x{}, c {:.3}, open {:.3}",
+            uvw[0],
+            uvw[1],
+            uvw[2],
+            g.nx,
+            g.ny,
+            g.nz,
+            tp.vof.c[id],
+            open.map_or(1.0, |o| o[id])
+        );
+    }
 }

@@ -579,6 +579,21 @@ mod tests {
     }
 
     #[test]
+    fn cut_cells_keep_one_body_force_potential_along_a_flat_surface() {
+        // The potential read at the interface (interface/gravity.rs) also in cut cells.
+        // A floating disc of 2.4 cells' radius: with the cut cells' points from the
+        // plane of the whole cell's fraction the flow reached 1.9e-3 m/s; from the open
+        // part's liquid fraction it stays at rest to round-off.
+        let r = buoyancy_tank(2, 16, 0.6).unwrap();
+        assert!(r.u_max < 1e-12, "{r:?}");
+        // A disc whose cap pierces the surface by 1.6 cells: the open parts' fractions
+        // there are not flat (they drift within the first steps), so the balance is
+        // not exact; the cell-centre potential gave 0.082 m/s, this 3.4e-4.
+        let r = buoyancy_tank(2, 32, 0.5).unwrap();
+        assert!(r.u_max < 1e-3, "{r:?}");
+    }
+
+    #[test]
     fn added_mass_of_a_sphere() {
         // boxes of 8 and 16 radii at 8 cells per radius give the walls' C (R/L)^3
         // (C = 7.8); removed from the box of 8 radii at 16 cells per radius, the

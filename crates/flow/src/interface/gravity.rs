@@ -33,15 +33,19 @@
 //! interface at rest under G normal to it has the same potential in every cell, so the
 //! correction vanishes and the hydrostatic balance stays exact.
 //!
-//! **Solids.** The step leaves the correction out when the grid holds embedded solids.
-//! Balance needs one potential along a flat surface, and where the surface meets a
-//! solid the cut cells' fractions (their solid parts continue the interface at the
-//! contact angle) give the interface point only approximately: a floating sphere in a
-//! still tank at 32 cells per unit (3-D) reached 0.06 m/s in 20 ms with it, against
-//! 3e-5 m/s without (a 2-D disc at 16 cells: 0.045 against 4e-5; exact either way at 32
-//! and 64 cells in 2-D), and a towed capsule's largest speed rose by a third. Cut cells
-//! taking their fluid neighbours' interface points instead (tried) did not help. With
-//! solids the potential stays at the cell centres, as before.
+//! **Solids.** Next to embedded solids the fraction c of a cut cell is its whole
+//! volume's: the open part's liquid plus the solid part's, which continues the surface
+//! into the solid at the contact angle. The face densities come from the open part
+//! alone (its liquid fraction m, `Solver::material_fraction`), and so must the
+//! potential: a cut cell's interface point is the height m h above the face its liquid
+//! lies against, along the normal's largest component, and the faces weight the cells
+//! by m (1 - m) (the same as c (1 - c) away from solids). Along a flat surface m is the
+//! same in every cell of the row, cut or not, so the potential is too and the balance
+//! holds. The plane of c instead tilts where the continuation is not flat, and a cell
+//! whose solid part alone holds liquid (m = 0 < c) gets a plane: with those a floating
+//! disc at 16 cells per unit reached 2e-3 m/s in 20 ms, and a towed capsule kept a 40
+//! mm/s jet of air over nearly empty cells ahead of it; now the disc stays at rest to
+//! round-off.
 
 use crate::grid::Grid;
 
@@ -57,11 +61,18 @@ pub(crate) const NO_POINT: [f64; 3] = [f64::NAN; 3];
 /// largest component d (the height-function direction). Where the plane crosses both
 /// faces normal to each other axis its height on that line is the fraction itself,
 /// whatever the plane's tilt, so a flat surface whose Youngs normals are slightly off
-/// still gets one potential; on any straight interface the point lies on it.
-pub(crate) fn interface_points(grid: &Grid, planes: &[[f64; 4]], out: &mut Vec<[f64; 3]>) {
+/// still gets one potential; on any straight interface the point lies on it. In the cut
+/// cells of `solids` the point is at the open part's liquid height m h instead, and
+/// fully solid cells or cut cells with m at 0 or 1 have none (module docs, "Solids").
+pub(crate) fn interface_points(
+    grid: &Grid,
+    planes: &[[f64; 4]],
+    solids: Option<CutCells>,
+    out: &mut Vec<[f64; 3]>,
+) {
     let h = grid.h;
     out.clear();
-    out.extend(planes.iter().map(|p| {
+    out.extend(planes.iter().enumerate().map(|(i, p)| {
         let [nx, ny, nz, alpha] = *p;
         if alpha.is_nan() {
             return NO_POINT;
@@ -71,22 +82,47 @@ pub(crate) fn interface_points(grid: &Grid, planes: &[[f64; 4]], out: &mut Vec<[
         if n[d] == 0.0 {
             return NO_POINT;
         }
-        // n_d x_d + sum_{t != d} n_t / 2 = alpha on the centre line
-        let rest: f64 = (0..3).filter(|&t| t != d).map(|t| 0.5 * n[t]).sum();
         let mut x = [0.0; 3];
-        x[d] = h * ((alpha - rest) / n[d] - 0.5);
+        match solids {
+            Some(cut) if cut.open[i] < 1.0 => {
+                // a cut cell: the height of its fluid part's liquid, m h from the
+                // face the liquid lies against (the plane of c continues the surface
+                // into the solid's part, which is not in balance with m's densities)
+                let m = cut.fraction[i];
+                if cut.open[i] <= 1e-12 || !(m > 0.0 && m < 1.0) {
+                    return NO_POINT;
+                }
+                x[d] = h * (m - 0.5) * n[d].signum();
+            }
+            _ => {
+                // n_d x_d + sum_{t != d} n_t / 2 = alpha on the centre line
+                let rest: f64 = (0..3).filter(|&t| t != d).map(|t| 0.5 * n[t]).sum();
+                x[d] = h * ((alpha - rest) / n[d] - 0.5);
+            }
+        }
         x
     }));
+}
+
+/// What [`interface_points`] needs of the embedded solids: each cell's open (fluid)
+/// volume fraction and the liquid fraction of that open part (the material fraction
+/// the face densities come from).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CutCells<'a> {
+    /// Open volume fraction of each cell (1: no solid).
+    pub open: &'a [f64],
+    /// Liquid fraction of each cell's open part.
+    pub fraction: &'a [f64],
 }
 
 /// The correction on face a between cells `lo` and `hi` (per unit volume, \[N/m^3\]):
 /// the body force rho_f G with the potential read at the interface (module docs).
 /// `m` is the material fraction the face densities come from, `points` the cells'
-/// interface points ([`interface_points`]) from the fraction `c`; `drho` = rho_l - rho_g.
+/// interface points ([`interface_points`]); `drho` = rho_l - rho_g.
 ///
 /// The face's potential is the mean of the two cells' interface potentials weighted by
-/// c (1 - c): a full cell under the surface whose fraction drops below 1 by round-off
-/// gets a plane on its top face, and an unweighted mean would halve the potential of
+/// m (1 - m) (m = c without solids): a full cell under the surface whose fraction
+/// drops below 1 by round-off gets a plane on its top face, and an unweighted mean would halve the potential of
 /// the face above it at once, where the fraction difference is not small; weighted,
 /// the potential is continuous in the fractions.
 #[allow(clippy::too_many_arguments)]
@@ -97,7 +133,6 @@ pub(crate) fn face_correction(
     h: f64,
     a: usize,
     points: &[[f64; 3]],
-    c: &[f64],
     m: &[f64],
     lo: usize,
     hi: usize,
@@ -112,7 +147,7 @@ pub(crate) fn face_correction(
         if p[0].is_nan() {
             return (0.0, 0.0);
         }
-        let x = c[i].clamp(0.0, 1.0);
+        let x = m[i].clamp(0.0, 1.0);
         let w = x * (1.0 - x);
         (
             w,
@@ -145,7 +180,7 @@ mod tests {
             let n = [tilt / (1.0 + tilt), 1.0 / (1.0 + tilt)];
             let plane = [n[0], n[1], 0.0, plic::alpha(&n, 0.8)];
             let mut pts = Vec::new();
-            interface_points(&g, &[plane], &mut pts);
+            interface_points(&g, &[plane], None, &mut pts);
             assert!(
                 (pts[0][1] - 0.3 * h).abs() < 1e-12 * h,
                 "{tilt}: {:?}",
@@ -154,7 +189,7 @@ mod tests {
             assert_eq!(pts[0][0], 0.0);
         }
         let mut pts = Vec::new();
-        interface_points(&g, &[[0.0, 0.0, 0.0, f64::NAN]], &mut pts);
+        interface_points(&g, &[[0.0, 0.0, 0.0, f64::NAN]], None, &mut pts);
         assert!(pts[0][0].is_nan());
     }
 
@@ -182,11 +217,11 @@ mod tests {
             }
         }
         let mut points = Vec::new();
-        interface_points(&grid, &planes, &mut points);
+        interface_points(&grid, &planes, None, &mut points);
         let rho = |c: f64| rg + (rl - rg) * c;
         let force = |a: usize, lo: usize, hi: usize| {
             let f = 0.5 * (rho(m[lo]) + rho(m[hi])) * g[a];
-            let c = face_correction(g, rl - rg, h, a, &points, &m, &m, lo, hi);
+            let c = face_correction(g, rl - rg, h, a, &points, &m, lo, hi);
             f + if corrected { c } else { 0.0 }
         };
         let mut worst = 0.0f64;

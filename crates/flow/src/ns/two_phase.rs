@@ -32,8 +32,8 @@
 //! of the step, force sigma kappa_f (c_R - c_L) / h in the same discrete form as the
 //! pressure gradient (balanced force).
 //!
-//! **Body force**: rho_f G, its potential read at the interface without embedded solids
-//! (`interface/gravity.rs`).
+//! **Body force**: rho_f G, its potential read at the interface (`interface/gravity.rs`;
+//! in cut cells from the open part's liquid fraction).
 //!
 //! The control-volume fluxes of the momentum do not yet carry open fractions:
 //! embedded solids (cut cells) come with their own issue.
@@ -226,9 +226,7 @@ impl Solver {
         let dens = (tp.liquid.rho, tp.gas.rho);
         let (pv, pr) = (&pv[..dims], &pr[..dims]);
         let share = &*share;
-        // (not with embedded solids: interface/gravity.rs, "Solids")
-        let gravity_fraction =
-            (self.body != [0.0; 3] && self.embedded.is_none()).then(|| self.material_fraction());
+        let gravity_fraction = (self.body != [0.0; 3]).then(|| self.material_fraction());
         let pmu = &mat.pmu;
         // (shaped like v; every face is written below)
         drho.fill_like(v, 0.0);
@@ -268,7 +266,6 @@ impl Solver {
                     h,
                     a,
                     &mat.points,
-                    &mat.c,
                     m,
                     self.grid.c(lo[0], lo[1], lo[2]),
                     self.grid.c(hi[0], hi[1], hi[2]),
@@ -375,9 +372,11 @@ impl Solver {
             .extend(self.material_fraction().iter().map(|&x| tp.viscosity(x)));
         mat.tension = tp.sigma > 0.0;
         tp.vof.planes_into(&mat.c, &mut mat.planes);
-        if self.embedded.is_none() {
-            gravity::interface_points(&self.grid, &mat.planes, &mut mat.points);
-        }
+        let cut = self.embedded.as_ref().map(|e| gravity::CutCells {
+            open: &e.fractions.cell,
+            fraction: self.material_fraction(),
+        });
+        gravity::interface_points(&self.grid, &mat.planes, cut, &mut mat.points);
         if mat.tension {
             tension::curvature_into(
                 &self.grid,
