@@ -58,6 +58,7 @@
 
 use crate::grid::bc::Bc;
 use crate::grid::Grid;
+use rayon::prelude::*;
 
 /// Fractions within this of 0 or 1 count as empty or full.
 const PURE: f64 = 1e-6;
@@ -377,93 +378,121 @@ pub(crate) fn curvature_into(
     reset_flags(has);
     let hf = &mut sc.hf;
     reset_flags(hf);
-    let mut stats = CurvatureStats::default();
     let idx_of = |id: usize| -> [isize; 3] {
         let i = id % g.nx;
         let j = (id / g.nx) % g.ny;
         let k = id / (g.nx * g.ny);
         [i as isize, j as isize, k as isize]
     };
-    for id in 0..n {
-        let i = idx_of(id);
-        if !needs_curvature(&f, i, dim) {
-            continue;
-        }
-        has[id] = true;
-        let grad = gradient(&f, i, dim);
-        let mut axes_at = [0usize, 1, 2];
-        let axes = &mut axes_at[..dim];
-        axes.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
-        for (rank, &ax) in axes.iter().enumerate() {
-            if grad[ax] == 0.0 {
-                continue;
-            }
-            if let Some(k) = height_curvature(&f, i, ax, grad, dim) {
-                kappa[id] = k / g.h;
-                hf[id] = true;
-                if rank == 0 {
-                    stats.heights += 1;
-                } else {
-                    stats.other_axis += 1;
+    // cells are independent in both passes: row blocks in parallel, the counts summed
+    // (integers: the same on any number of threads)
+    let chunk = crate::solve::par::min_rows(g.nx) * g.nx;
+    let (heights, other_axis) = kappa
+        .par_chunks_mut(chunk)
+        .zip(has.par_chunks_mut(chunk))
+        .zip(hf.par_chunks_mut(chunk))
+        .enumerate()
+        .map(|(b, ((kappa, has), hf))| {
+            let mut counts = (0usize, 0usize);
+            for (o, ((kappa, has), hf)) in kappa.iter_mut().zip(has).zip(hf).enumerate() {
+                let i = idx_of(b * chunk + o);
+                if !needs_curvature(&f, i, dim) {
+                    continue;
                 }
-                break;
+                *has = true;
+                let grad = gradient(&f, i, dim);
+                let mut axes_at = [0usize, 1, 2];
+                let axes = &mut axes_at[..dim];
+                axes.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
+                for (rank, &ax) in axes.iter().enumerate() {
+                    if grad[ax] == 0.0 {
+                        continue;
+                    }
+                    if let Some(k) = height_curvature(&f, i, ax, grad, dim) {
+                        *kappa = k / g.h;
+                        *hf = true;
+                        if rank == 0 {
+                            counts.0 += 1;
+                        } else {
+                            counts.1 += 1;
+                        }
+                        break;
+                    }
+                }
             }
-        }
-    }
+            counts
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
     // Fall-backs for cells without heights.
     let out = &mut out_curv.kappa;
     out.clear();
     out.extend_from_slice(kappa);
-    for id in 0..n {
-        if !has[id] || hf[id] {
-            continue;
-        }
-        let i = idx_of(id);
-        let ci = c[id];
-        if ci <= PURE || ci >= 1.0 - PURE {
-            // A full or empty cell next to the interface without heights of its own
-            // leaves its faces to the interfacial neighbour's curvature.
-            has[id] = false;
-            continue;
-        }
-        // the mean over the 3^d block, or (3-D only) over the 5^d block if that has
-        // none: in 2-D the wider block reached across embedded walls into cells of
-        // ghost liquid and moved a 120 degree contact angle to 150
-        let (mut sum, mut cnt) = (0.0, 0usize);
-        let reach = if dim == 3 { 2 } else { 1 };
-        for r in 1isize..=reach {
-            let zr = if dim == 3 { -r..=r } else { 0..=0 };
-            for dz in zr {
-                for dy in -r..=r {
-                    for dx in -r..=r {
-                        let q = [i[0] + dx, i[1] + dy, i[2] + dz];
-                        if q.iter()
-                            .zip([g.nx, g.ny, g.nz])
-                            .any(|(&x, m)| x < 0 || x >= m as isize)
-                        {
-                            continue;
-                        }
-                        let qi = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
-                        if hf[qi] {
-                            sum += kappa[qi];
-                            cnt += 1;
+    let (kappa, hf) = (&*kappa, &*hf);
+    let (averaged, smoothed) = out
+        .par_chunks_mut(chunk)
+        .zip(has.par_chunks_mut(chunk))
+        .enumerate()
+        .map(|(b, (out, has))| {
+            let mut counts = (0usize, 0usize);
+            for (o, (out, has)) in out.iter_mut().zip(has).enumerate() {
+                let id = b * chunk + o;
+                if !*has || hf[id] {
+                    continue;
+                }
+                let i = idx_of(id);
+                let ci = c[id];
+                if ci <= PURE || ci >= 1.0 - PURE {
+                    // A full or empty cell next to the interface without heights of its
+                    // own leaves its faces to the interfacial neighbour's curvature.
+                    *has = false;
+                    continue;
+                }
+                // the mean over the 3^d block, or (3-D only) over the 5^d block if that
+                // has none: in 2-D the wider block reached across embedded walls into
+                // cells of ghost liquid and moved a 120 degree contact angle to 150
+                let (mut sum, mut cnt) = (0.0, 0usize);
+                let reach = if dim == 3 { 2 } else { 1 };
+                for r in 1isize..=reach {
+                    let zr = if dim == 3 { -r..=r } else { 0..=0 };
+                    for dz in zr {
+                        for dy in -r..=r {
+                            for dx in -r..=r {
+                                let q = [i[0] + dx, i[1] + dy, i[2] + dz];
+                                if q.iter()
+                                    .zip([g.nx, g.ny, g.nz])
+                                    .any(|(&x, m)| x < 0 || x >= m as isize)
+                                {
+                                    continue;
+                                }
+                                let qi = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
+                                if hf[qi] {
+                                    sum += kappa[qi];
+                                    cnt += 1;
+                                }
+                            }
                         }
                     }
+                    if cnt > 0 {
+                        break;
+                    }
+                }
+                if cnt > 0 {
+                    *out = sum / cnt as f64;
+                    counts.0 += 1;
+                } else {
+                    *out = smoothed_curvature(&f, i, dim) / g.h;
+                    counts.1 += 1;
                 }
             }
-            if cnt > 0 {
-                break;
-            }
-        }
-        if cnt > 0 {
-            out[id] = sum / cnt as f64;
-            stats.averaged += 1;
-        } else {
-            out[id] = smoothed_curvature(&f, i, dim) / g.h;
-            stats.smoothed += 1;
-        }
-    }
-    out_curv.stats = stats;
+            counts
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    out_curv.stats = CurvatureStats {
+        heights,
+        other_axis,
+        averaged,
+        smoothed,
+    };
 }
 
 /// -div(grad c~ / |grad c~|) of the (1-2-1)-smoothed fraction c~, per h.
