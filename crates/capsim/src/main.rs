@@ -130,6 +130,13 @@ enum Command {
         /// Only the capsule CFD benchmark (`bench capsule-3d ...` per thread count).
         #[arg(long)]
         capsule: bool,
+        /// Coupling intervals (one flow step each) the capsule benchmark times: more
+        /// steps, less noise from a shared machine.
+        #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        couplings: u64,
+        /// Thread counts of the capsule benchmark, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2", value_parser = clap::value_parser!(u64).range(1..=1024))]
+        threads: Vec<u64>,
     },
 }
 
@@ -372,10 +379,12 @@ fn real_main(cli: Cli) -> Result<()> {
             repeats,
             no_flow,
             capsule,
+            couplings,
+            threads,
         } => {
             if capsule {
-                for threads in [1, 2] {
-                    println!("{}", bench::capsule_bench(threads, 20)?);
+                for &n in &threads {
+                    println!("{}", bench::capsule_bench(n as usize, couplings as usize)?);
                 }
                 for threads in [1, 2] {
                     println!("{}", bench::triad_bench(threads)?);
