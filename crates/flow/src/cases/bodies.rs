@@ -594,6 +594,18 @@ mod tests {
     }
 
     #[test]
+    fn a_floating_ball_in_3d_stays_at_rest() {
+        // The small cut cells' exchange (interface/wetting.rs) sampled the whole cells'
+        // fractions, whose ghost liquid continues a flat surface into the ball only
+        // approximately: liquid moved between cut cells in the first step and the
+        // still tank moved (2.2e-6 m/s at 16 cells, 3.4e-5 at 32). Sampling the open
+        // parts' fractions, it stays at rest to round-off.
+        let r = buoyancy_tank(3, 16, 0.6).unwrap();
+        assert!(r.u_max < 1e-12, "{r:?}");
+        assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
+    }
+
+    #[test]
     fn added_mass_of_a_sphere() {
         // boxes of 8 and 16 radii at 8 cells per radius give the walls' C (R/L)^3
         // (C = 7.8); removed from the box of 8 radii at 16 cells per radius, the

@@ -33,7 +33,10 @@
 //! line there (a 60 degree drop started at 90 stayed near 85 degrees with a wall row
 //! cut to 0.23). Their fluid part takes the fraction of the neighbour along the normal
 //! continued down to its height at the angle, and that neighbour gives or takes the
-//! liquid this moves (clamped to what it holds).
+//! liquid this moves (clamped to what it holds). The sample interpolates the open
+//! parts' fractions, not the whole cells': those carry the ghost liquid, which
+//! continues a flat surface into a curved solid only approximately, and moved liquid
+//! between the cut cells of a floating ball at rest (a still tank then stirred).
 //!
 //! The solid parts are kept in [`crate::interface::vof::Vof::solid_part`] (as fractions of the
 //! whole cell) and left out of [`crate::interface::vof::Vof::volume`]; the small-cell exchange
@@ -69,6 +72,8 @@ pub(crate) struct WettingScratch {
     tangents: Vec<Option<Tangent>>,
     updates: Vec<(usize, f64)>,
     moves: Vec<(usize, usize, f64)>,
+    /// The fraction of each cell's open part (the whole cell's where it has none).
+    open_part: Vec<f64>,
     /// The neighbourhood within RADIUS, nearest first (see `nearest_contact`).
     offsets: Vec<[isize; 3]>,
 }
@@ -111,6 +116,7 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         updates,
         moves,
         offsets,
+        open_part,
     } = sc;
     let (rz, side) = (if two_d { 0 } else { RADIUS }, 2 * RADIUS + 1);
     if offsets.len() != (side * side * (2 * rz + 1)) as usize {
@@ -211,6 +217,17 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
     // wall), and the neighbour takes up the liquid this adds or removes (clamped to
     // [0, 1]; what does not fit stays): conservative.
     moves.clear();
+    // (the open parts' fractions: the whole cells' would carry their ghost liquid,
+    // which continues the surface into the solid only approximately, into the target)
+    open_part.clear();
+    open_part.extend((0..c0.len()).map(|id| {
+        let cs = e.fractions.cell[id];
+        if cs > 1e-12 {
+            ((c0[id] - vof.solid_part[id]) / cs).clamp(0.0, 1.0)
+        } else {
+            c0[id]
+        }
+    }));
     for &(sm, nb) in &band.merge {
         let (cs_s, cs_n) = (e.fractions.cell[sm], e.fractions.cell[nb]);
         let (is, inb) = (unflat(sm), unflat(nb));
@@ -236,7 +253,7 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
                 }
             }
         }
-        let target = interpolate(grid, vof, c0, p);
+        let target = interpolate(grid, vof, open_part, p);
         let old = c0[sm] - vof.solid_part[sm];
         // liquid (as a fraction of a cell) moved from the neighbour into the small cell
         let want = cs_s * target - old;
