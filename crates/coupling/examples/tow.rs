@@ -1,7 +1,9 @@
 //! The capsule towed at a constant speed through the half-filled tube (issue 13's
 //! towed capsule): `cargo run --release -p coupling --example tow [CELL] [T_END] [DEPTH] [U]`.
 //! Prints the force, the added mass, the largest air and liquid speed and the liquid
-//! volume drift.
+//! volume drift. With env SETTLE=S the capsule first rests S seconds (the meniscus
+//! forms) and the tow of T_END seconds follows; the largest speed over the tow is
+//! printed at the end.
 use capsule::fluid::{FluidModel, ShellMotion};
 use coupling::{CfdFluid, CfdSettings, TubeProblem};
 
@@ -37,24 +39,35 @@ fn main() {
         f.stable_dt()
     );
     let vol0 = f.solver().two_phase.as_ref().map(|tp| tp.vof.volume());
+    let settle: f64 = std::env::var("SETTLE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.0);
+    let t_end = settle + t_end;
     let mut t0 = 0.0;
+    let mut tow_max = 0.0f64;
     let t = std::time::Instant::now();
     while t0 < t_end - 1e-12 {
         let t1 = (t0 + s.coupling_interval).min(t_end);
-        // tow: the speed ramps up over the first coupling, then stays
-        let (uu, a) = if t0 == 0.0 {
-            (u, u / (t1 - t0))
+        // rest while settling; tow: the speed ramps up over the first coupling, then stays
+        let (uu, a, x) = if t1 <= settle + 1e-12 {
+            (0.0, 0.0, 0.0)
+        } else if t0 <= settle + 1e-12 {
+            (u, u / (t1 - t0), u * (t1 - settle))
         } else {
-            (u, 0.0)
+            (u, 0.0, u * (t1 - settle))
         };
         f.advance(&ShellMotion {
             t0,
             t1,
-            x: u * t1,
+            x,
             u: uu,
             a,
         })
         .expect("advances");
+        if t0 >= settle - 1e-12 {
+            tow_max = tow_max.max(f.solver().max_face_speed());
+        }
         t0 = t1;
         if f.stats().couplings.is_multiple_of(2) || t0 >= t_end - 1e-12 {
             let p = f.surface_pressure(u, 0.0).unwrap();
@@ -68,6 +81,10 @@ fn main() {
             );
         }
     }
+    println!(
+        "largest face speed over the tow: {tow_max:.3e} m/s ({:.2} x the tow speed)",
+        tow_max / u
+    );
     where_fastest(f.solver());
 }
 
