@@ -47,6 +47,7 @@ use crate::bodies::cut_cells::Embedded;
 use crate::bodies::wetting_band::{centre, dot, unit};
 use crate::grid::Grid;
 use crate::interface::vof::Vof;
+use rayon::prelude::*;
 
 /// Search radius for that cell [cells, Chebyshev].
 const RADIUS: isize = 3;
@@ -68,9 +69,10 @@ type Tangent = Option<([f64; 3], usize)>;
 #[derive(Debug, Default)]
 pub(crate) struct WettingScratch {
     c0: Vec<f64>,
-    /// Per cell: None, not computed yet; Some(t), computed.
-    tangents: Vec<Option<Tangent>>,
-    updates: Vec<(usize, f64)>,
+    /// Per cell: its contact line's tangent ([`Tangent`]).
+    tangents: Vec<Tangent>,
+    /// Per band cell: (cell, new solid part), None where it is left as it is.
+    updates: Vec<Option<(usize, f64)>>,
     moves: Vec<(usize, usize, f64)>,
     /// The fraction of each cell's open part (the whole cell's where it has none).
     open_part: Vec<f64>,
@@ -146,54 +148,55 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
             (id / (nx * ny)) as isize,
         ]
     };
-    // Per interfacial near-wall cell, computed once: the unit tangent t along the wall
-    // (the part of its Youngs normal, out of the liquid, tangent to the wall) and the
-    // body of that wall.
-    // None: not computed yet; Some(None): no contact line in that cell
+    // Per interfacial near-wall cell: the unit tangent t along the wall (the part of its
+    // Youngs normal, out of the liquid, tangent to the wall) and the body of that wall;
+    // None: no contact line in that cell. Every cell at once, in parallel (each reads
+    // only the fractions of the start).
+    let tangent_of = |id: usize| -> Tangent {
+        if !band.near_wall[id] {
+            return None;
+        }
+        let cf = fluid_part(id)?;
+        if !(1e-6..=1.0 - 1e-6).contains(&cf) {
+            return None;
+        }
+        let ii = unflat(id);
+        let ni = unit(vof.normal(c0, ii))?;
+        let xc = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
+        let (_, b) = e.nearest(xc);
+        let ns = unit(e.bodies[b].shape.gradient(xc, two_d, h))?;
+        let nn = dot(ni, ns);
+        let t = unit([ni[0] - nn * ns[0], ni[1] - nn * ns[1], ni[2] - nn * ns[2]])?;
+        // an interface nearly parallel to the wall has no contact line here
+        (dot(ni, t) >= 0.1).then_some((t, b))
+    };
     tangents.clear();
     tangents.resize(grid.cells(), None);
-    let mut tangent_of = |id: usize| -> Option<([f64; 3], usize)> {
-        if let Some(p) = tangents[id] {
-            return p;
-        }
-        let p = (|| {
-            if !band.near_wall[id] {
-                return None;
+    let chunk = crate::solve::par::min_rows(grid.nx) * grid.nx;
+    tangents
+        .par_chunks_mut(chunk)
+        .enumerate()
+        .for_each(|(k, part)| {
+            for (o, t) in part.iter_mut().enumerate() {
+                *t = tangent_of(k * chunk + o);
             }
-            let cf = fluid_part(id)?;
-            if !(1e-6..=1.0 - 1e-6).contains(&cf) {
-                return None;
-            }
-            let ii = unflat(id);
-            let ni = unit(vof.normal(c0, ii))?;
-            let xc = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
-            let (_, b) = e.nearest(xc);
-            let ns = unit(e.bodies[b].shape.gradient(xc, two_d, h))?;
-            let nn = dot(ni, ns);
-            let t = unit([ni[0] - nn * ns[0], ni[1] - nn * ns[1], ni[2] - nn * ns[2]])?;
-            // an interface nearly parallel to the wall has no contact line here
-            (dot(ni, t) >= 0.1).then_some((t, b))
-        })();
-        tangents[id] = Some(p);
-        p
-    };
+        });
+    let tangents = &*tangents;
     // the tangent and body of the nearest interfacial near-wall cell within RADIUS
     // (nearest first: the first hit is the one a full scan keeping the strictly nearer
     // would keep)
-    let mut nearest_contact = |ii: [isize; 3]| -> Tangent {
+    let nearest_contact = |ii: [isize; 3]| -> Tangent {
         offsets.iter().find_map(|d| {
             let q = index([ii[0] + d[0], ii[1] + d[1], ii[2] + d[2]])?;
-            tangent_of(q)
+            tangents[q]
         })
     };
-    updates.clear();
-    for &(id, cs, b, lev) in &band.cells {
+    // the band cells' new solid parts, in the band's order (None: left as it is)
+    let solid_part_of = |&(id, cs, b, lev): &(usize, f64, usize, f64)| -> Option<f64> {
         let ii = unflat(id);
         let xx = centre(grid, [ii[0] as usize, ii[1] as usize, ii[2] as usize]);
         let contact = nearest_contact(ii);
-        let Some(ns) = unit(e.bodies[b].shape.gradient(xx, two_d, h)) else {
-            continue;
-        };
+        let ns = unit(e.bodies[b].shape.gradient(xx, two_d, h))?;
         // the solid part's centroid (the cell centre, or in a cut cell the flat-wall
         // estimate (1 - cs) h / 2 below the surface) and its level phi <= 0
         let phi = if cs > 0.0 { -0.5 * (1.0 - cs) * h } else { lev };
@@ -208,8 +211,19 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
                 xm[a] -= 2.0 * phi.abs() * cot * t[a];
             }
         }
-        updates.push((id, (1.0 - cs) * interpolate(grid, vof, c0, xm)));
-    }
+        Some((1.0 - cs) * interpolate(grid, vof, c0, xm))
+    };
+    updates.clear();
+    updates.resize(band.cells.len(), None);
+    let bchunk = 1024;
+    updates
+        .par_chunks_mut(bchunk)
+        .zip(band.cells.par_chunks(bchunk))
+        .for_each(|(out, cells)| {
+            for (o, cell) in out.iter_mut().zip(cells) {
+                *o = solid_part_of(cell).map(|part| (cell.0, part));
+            }
+        });
     // Small cut cells: their faces along the wall mostly lie inside the body and carry
     // no flux, so their liquid would stay where it started and pin the contact line.
     // Their fluid part takes the fraction of the neighbour row continued to the
@@ -265,7 +279,7 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         let dv = want.clamp(-room, room);
         moves.push((sm, nb, dv));
     }
-    for &(id, part) in updates.iter() {
+    for &(id, part) in updates.iter().flatten() {
         vof.c[id] += part - vof.solid_part[id];
         vof.solid_part[id] = part;
     }
