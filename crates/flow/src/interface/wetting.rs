@@ -215,6 +215,8 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
     };
     updates.clear();
     updates.resize(band.cells.len(), None);
+    // (band cells per task: each does a neighbourhood search and an interpolation, far
+    // more than a grid loop's cell)
     let bchunk = 1024;
     updates
         .par_chunks_mut(bchunk)
