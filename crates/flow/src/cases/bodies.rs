@@ -286,6 +286,44 @@ pub struct Buoyancy {
     pub volume_drift: f64,
 }
 
+/// The still tanks' water \[kg/m^3, Pa s\].
+pub(crate) const TANK_WATER: Fluid = Fluid {
+    rho: 1000.0,
+    mu: 1e-3,
+};
+/// The still tanks' air.
+pub(crate) const TANK_AIR: Fluid = Fluid {
+    rho: 1.2,
+    mu: 1.8e-5,
+};
+/// The still tanks' gravity \[m/s^2\].
+pub(crate) const TANK_GRAVITY: f64 = 9.81;
+
+/// A closed tank on `grid` (walls all round; periodic along z in 2-D), water under air
+/// up to the height `level` \[m\] as whole-cell fractions, gravity down the y axis, the
+/// pressure solved to 1e-13: [`buoyancy_tank`]'s tank before its body is added.
+pub(crate) fn still_tank(grid: Grid, level: f64) -> Solver {
+    let h = grid.h;
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = if grid.is_2d() {
+        [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic]
+    } else {
+        [wall; 6]
+    };
+    let mut s = Solver::new(grid, bc, TANK_WATER);
+    // whole-cell liquid fraction below the flat surface
+    let c: Vec<f64> = (0..grid.cells())
+        .map(|id| {
+            let j = (id / grid.nx) % grid.ny;
+            ((level - j as f64 * h) / h).clamp(0.0, 1.0)
+        })
+        .collect();
+    s.set_two_phase(c, TANK_WATER, TANK_AIR);
+    s.body = [0.0, -TANK_GRAVITY, 0.0];
+    s.control.poisson_tol = 1e-13;
+    s
+}
+
 /// A disc (2-D) or ball (3-D) of radius 0.15 at rest in a closed unit box of water
 /// (rho 1000, mu 1e-3) under air (1.2, 1.8e-5), g = 9.81, the free surface flat at
 /// y = 0.6; the body's centre at height `y_body` (0.35: fully submerged; 0.6: half).
@@ -300,34 +338,10 @@ pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, Flo
     } else {
         Grid::new_3d(n, n, n, h)
     };
-    let wall = Bc::Wall { velocity: [0.0; 3] };
-    let bc = if dims == 2 {
-        [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic]
-    } else {
-        [wall; 6]
-    };
-    let water = Fluid {
-        rho: 1000.0,
-        mu: 1e-3,
-    };
-    let air = Fluid {
-        rho: 1.2,
-        mu: 1.8e-5,
-    };
-    let g0 = 9.81;
+    let (water, air, g0) = (TANK_WATER, TANK_AIR, TANK_GRAVITY);
     let level = 0.6;
     let r = 0.15;
-    let mut s = Solver::new(grid, bc, water);
-    // whole-cell liquid fraction below the flat surface
-    let c: Vec<f64> = (0..grid.cells())
-        .map(|id| {
-            let j = (id / grid.nx) % grid.ny;
-            ((level - j as f64 * h) / h).clamp(0.0, 1.0)
-        })
-        .collect();
-    s.set_two_phase(c, water, air);
-    s.body = [0.0, -g0, 0.0];
-    s.control.poisson_tol = 1e-13;
+    let mut s = still_tank(grid, level);
     let centre = [0.5, y_body, if dims == 2 { 0.0 } else { 0.5 }];
     s.set_embedded(
         vec![Body {

@@ -115,12 +115,9 @@ fn averaged(c: &[f64], a: f64) -> f64 {
     // (0, p); pieces measured in s, so that their lengths add up to p exactly
     let mut cuts = [0.0f64; 6];
     let mut n = 1;
-    let sums: [f64; 4] = if k == 1 {
-        [0.0, rest[0], f64::NAN, f64::NAN]
-    } else {
-        [0.0, rest[0], rest[1], rest[0] + rest[1]]
-    };
-    for &x in sums.iter().filter(|x| !x.is_nan()) {
+    let r1 = if k == 1 { 0.0 } else { rest[1] };
+    let sums = [0.0, rest[0], r1, rest[0] + r1];
+    for &x in &sums[..2 * k] {
         let off = a - x;
         if off > 0.0 && off < p {
             cuts[n] = off;

@@ -122,9 +122,9 @@ pub(crate) struct CutCells<'a> {
 ///
 /// The face's potential is the mean of the two cells' interface potentials weighted by
 /// m (1 - m) (m = c without solids): a full cell under the surface whose fraction
-/// drops below 1 by round-off gets a plane on its top face, and an unweighted mean would halve the potential of
-/// the face above it at once, where the fraction difference is not small; weighted,
-/// the potential is continuous in the fractions.
+/// drops below 1 by round-off gets a plane on its top face, and an unweighted mean
+/// would halve the potential of the face above it at once, where the fraction
+/// difference is not small; weighted, the potential is continuous in the fractions.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn face_correction(
@@ -256,31 +256,9 @@ mod tests {
     fn a_still_3d_tank_stays_at_rest_with_the_potential_at_the_interface() {
         // water under air, the surface inside a cell row (0.3 of it), no solids: the
         // correction is active and the flow must stay at rest to round-off
-        use crate::grid::bc::Bc;
-        use crate::ns::{Fluid, Solver};
         let n = 12;
-        let h = 1.0 / n as f64;
-        let grid = Grid::new_3d(n, n, n, h);
-        let wall = Bc::Wall { velocity: [0.0; 3] };
-        let water = Fluid {
-            rho: 1000.0,
-            mu: 1e-3,
-        };
-        let air = Fluid {
-            rho: 1.2,
-            mu: 1.8e-5,
-        };
-        let level = 0.525;
-        let c: Vec<f64> = (0..grid.cells())
-            .map(|id| {
-                let j = (id / grid.nx) % grid.ny;
-                ((level - j as f64 * h) / h).clamp(0.0, 1.0)
-            })
-            .collect();
-        let mut s = Solver::new(grid, [wall; 6], water);
-        s.set_two_phase(c, water, air);
-        s.body = [0.0, -9.81, 0.0];
-        s.control.poisson_tol = 1e-13;
+        let grid = Grid::new_3d(n, n, n, 1.0 / n as f64);
+        let mut s = crate::cases::bodies::still_tank(grid, 0.525);
         for _ in 0..10 {
             s.step(1e-3).unwrap();
         }

@@ -236,14 +236,9 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
     // (the open parts' fractions: the whole cells' would carry their ghost liquid,
     // which continues the surface into the solid only approximately, into the target)
     open_part.clear();
-    open_part.extend((0..c0.len()).map(|id| {
-        let cs = e.fractions.cell[id];
-        if cs > 1e-12 {
-            ((c0[id] - vof.solid_part[id]) / cs).clamp(0.0, 1.0)
-        } else {
-            c0[id]
-        }
-    }));
+    if !band.merge.is_empty() {
+        open_part.extend((0..c0.len()).map(|id| vof.fluid_part_fraction(id, e.fractions.cell[id])));
+    }
     for &(sm, nb) in &band.merge {
         let (cs_s, cs_n) = (e.fractions.cell[sm], e.fractions.cell[nb]);
         let (is, inb) = (unflat(sm), unflat(nb));

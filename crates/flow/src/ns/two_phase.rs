@@ -372,11 +372,14 @@ impl Solver {
             .extend(self.material_fraction().iter().map(|&x| tp.viscosity(x)));
         mat.tension = tp.sigma > 0.0;
         tp.vof.planes_into(&mat.c, &mut mat.planes);
-        let cut = self.embedded.as_ref().map(|e| gravity::CutCells {
-            open: &e.fractions.cell,
-            fraction: self.material_fraction(),
-        });
-        gravity::interface_points(&self.grid, &mat.planes, cut, &mut mat.points);
+        // (read by the body force's correction only: a run without one skips them)
+        if self.body != [0.0; 3] || self.body_fn.is_some() {
+            let cut = self.embedded.as_ref().map(|e| gravity::CutCells {
+                open: &e.fractions.cell,
+                fraction: self.material_fraction(),
+            });
+            gravity::interface_points(&self.grid, &mat.planes, cut, &mut mat.points);
+        }
         if mat.tension {
             tension::curvature_into(
                 &self.grid,
