@@ -224,7 +224,14 @@ impl Layout {
             } else {
                 0.0
             });
-        b.build()
+        let mut s = b.build()?;
+        // the cut cells' open parts filled from their geometry: a whole cell's flat
+        // fraction puts liquid in the open slivers above the surface where the
+        // capsule's top or bottom is within a cell of it (flow's `fill_below`)
+        if let Some(ys) = self.surface_y {
+            s.fill_below(ys);
+        }
+        Ok(s)
     }
 }
 

@@ -76,8 +76,17 @@ pub struct Embedded {
     /// where contact lines live. The surface-tension face curvatures are not
     /// c (1 - c)-weighted there ([`crate::interface::tension::face_force`]).
     pub(crate) near_solid: Vec<bool>,
+    /// Per cut cell (index through `profile_index`) and axis: the open volume of each of
+    /// [`PROFILE_SLABS`] equal slabs across the cell, as fractions of the cell (sampled
+    /// on a [`PROFILE_SLABS`]^d lattice): where in the cell its open part lies.
+    pub(crate) open_profile: Vec<[[f64; PROFILE_SLABS]; 3]>,
+    /// Per cell: index into `open_profile`, u32::MAX where the cell is not cut.
+    pub(crate) profile_index: Vec<u32>,
     grid: Grid,
 }
+
+/// Slabs per axis of a cut cell's open-volume profile ([`Embedded::open_height`]).
+pub const PROFILE_SLABS: usize = 8;
 
 /// Cells within `w` cells (Chebyshev distance, z only in 3-D) of a cell whose fluid
 /// fraction is below one.
@@ -197,9 +206,20 @@ impl Embedded {
             contact_angle: Vec::new(),
             wetting: crate::bodies::wetting_band::WettingBand::default(),
             near_solid: Vec::new(),
+            open_profile: Vec::new(),
+            profile_index: Vec::new(),
             grid: *grid,
         };
         e.near_solid = near_solid(grid, &e.fractions.cell, 2);
+        e.profile_index = vec![u32::MAX; grid.cells()];
+        for id in 0..grid.cells() {
+            let cs = e.fractions.cell[id];
+            if cs > 0.0 && cs < 1.0 {
+                let p = e.sample_profile(id);
+                e.profile_index[id] = e.open_profile.len() as u32;
+                e.open_profile.push(p);
+            }
+        }
         e.contact_angle = vec![std::f64::consts::FRAC_PI_2; e.bodies.len()];
         e.wetting =
             crate::bodies::wetting_band::WettingBand::new(grid, &e.bodies, &e.fractions.cell);
@@ -269,6 +289,97 @@ impl Embedded {
             sum += w * 2.0 / (dp + dm) * (1.0 / dp + 1.0 / dm);
         }
         Some(sum)
+    }
+
+    /// The open-volume profile of cell `id` along each axis (see `open_profile`).
+    fn sample_profile(&self, id: usize) -> [[f64; PROFILE_SLABS]; 3] {
+        let g = &self.grid;
+        let (nx, ny) = (g.nx, g.ny);
+        let idx = [id % nx, (id / nx) % ny, id / (nx * ny)];
+        let lo = [0, 1, 2].map(|a| g.origin[a] + idx[a] as f64 * g.h);
+        let s = PROFILE_SLABS;
+        let sz = if g.is_2d() { 1 } else { s };
+        let w = 1.0 / (s * s * sz) as f64;
+        let mut out = [[0.0; PROFILE_SLABS]; 3];
+        for k in 0..sz {
+            for j in 0..s {
+                for i in 0..s {
+                    let q = [i, j, k];
+                    let mut x = [0.0; 3];
+                    for a in 0..3 {
+                        x[a] = if a == 2 && g.is_2d() {
+                            0.0
+                        } else {
+                            lo[a] + (q[a] as f64 + 0.5) / s as f64 * g.h
+                        };
+                    }
+                    if self.level(x) > 0.0 {
+                        for a in 0..3 {
+                            out[a][q[a]] += w;
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Height of the liquid in cut cell `id` along `axis`, as the offset of its surface
+    /// from the cell's centre in cells (-0.5..0.5), when the liquid fills the fraction
+    /// `m` of the open part from the low face (`from_low`) or the high one, each slab of
+    /// the open-volume profile filled in turn and uniformly within. None for a cell that
+    /// is not cut or whose sampled open part is empty.
+    pub fn open_height(&self, id: usize, axis: usize, from_low: bool, m: f64) -> Option<f64> {
+        let k = *self.profile_index.get(id)?;
+        if k == u32::MAX {
+            return None;
+        }
+        let p = &self.open_profile[k as usize][axis];
+        let total: f64 = p.iter().sum();
+        if total <= 0.0 {
+            return None;
+        }
+        let target = m.clamp(0.0, 1.0) * total;
+        let s = PROFILE_SLABS;
+        let mut acc = 0.0;
+        let mut x = 1.0;
+        for t in 0..s {
+            let v = p[if from_low { t } else { s - 1 - t }];
+            if v > 0.0 && acc + v >= target {
+                x = (t as f64 + (target - acc) / v) / s as f64;
+                break;
+            }
+            acc += v;
+        }
+        Some(if from_low { x - 0.5 } else { 0.5 - x })
+    }
+
+    /// The fraction of cut cell `id`'s open part on the low side of the height `level`
+    /// along `axis` (the same slab model as [`Embedded::open_height`], so that the two
+    /// invert each other). None for a cell that is not cut or whose sampled open part
+    /// is empty.
+    pub fn open_fraction_below(&self, id: usize, axis: usize, level: f64) -> Option<f64> {
+        let k = *self.profile_index.get(id)?;
+        if k == u32::MAX {
+            return None;
+        }
+        let g = &self.grid;
+        let (nx, ny) = (g.nx, g.ny);
+        let idx = [id % nx, (id / nx) % ny, id / (nx * ny)];
+        let lo = g.origin[axis] + idx[axis] as f64 * g.h;
+        let p = &self.open_profile[k as usize][axis];
+        let total: f64 = p.iter().sum();
+        if total <= 0.0 {
+            return None;
+        }
+        let s = PROFILE_SLABS as f64;
+        let y = ((level - lo) / g.h * s).clamp(0.0, s);
+        let full = y.floor() as usize;
+        let mut below: f64 = p[..full.min(PROFILE_SLABS)].iter().sum();
+        if full < PROFILE_SLABS {
+            below += (y - full as f64) * p[full];
+        }
+        Some(below / total)
     }
 
     /// The union's level function at x.

@@ -300,10 +300,9 @@ pub(crate) const TANK_AIR: Fluid = Fluid {
 pub(crate) const TANK_GRAVITY: f64 = 9.81;
 
 /// A closed tank on `grid` (walls all round; periodic along z in 2-D), water under air
-/// up to the height `level` \[m\] as whole-cell fractions, gravity down the y axis, the
-/// pressure solved to 1e-13: [`buoyancy_tank`]'s tank before its body is added.
+/// up to the height `level` \[m\], gravity down the y axis, the pressure solved to
+/// 1e-13: [`buoyancy_tank`]'s tank before its body is added.
 pub(crate) fn still_tank(grid: Grid, level: f64) -> Solver {
-    let h = grid.h;
     let wall = Bc::Wall { velocity: [0.0; 3] };
     let bc = if grid.is_2d() {
         [wall, wall, wall, wall, Bc::Periodic, Bc::Periodic]
@@ -311,14 +310,8 @@ pub(crate) fn still_tank(grid: Grid, level: f64) -> Solver {
         [wall; 6]
     };
     let mut s = Solver::new(grid, bc, TANK_WATER);
-    // whole-cell liquid fraction below the flat surface
-    let c: Vec<f64> = (0..grid.cells())
-        .map(|id| {
-            let j = (id / grid.nx) % grid.ny;
-            ((level - j as f64 * h) / h).clamp(0.0, 1.0)
-        })
-        .collect();
-    s.set_two_phase(c, TANK_WATER, TANK_AIR);
+    s.set_two_phase(vec![0.0; grid.cells()], TANK_WATER, TANK_AIR);
+    s.fill_below(level);
     s.body = [0.0, -TANK_GRAVITY, 0.0];
     s.control.poisson_tol = 1e-13;
     s
@@ -328,9 +321,9 @@ pub(crate) fn still_tank(grid: Grid, level: f64) -> Solver {
 /// (rho 1000, mu 1e-3) under air (1.2, 1.8e-5), g = 9.81, the free surface flat at
 /// y = 0.6; the body's centre at height `y_body` (0.35: fully submerged; 0.6: half).
 /// 20 two-phase steps of 1 ms from rest; the pressure force must equal the weight of
-/// the displaced fluid and the fluid must stay at rest. The liquid fraction is that
-/// of the whole cell (the solid's part counts as the fluid it replaces), so the face
-/// densities, hence rho g, vary with height only.
+/// the displaced fluid and the fluid must stay at rest. The liquid fills the cells
+/// below the surface, the cut cells' open parts from their geometry
+/// ([`Solver::fill_below`]; their solid parts carry the contact line's ghost liquid).
 pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, FlowError> {
     let h = 1.0 / n as f64;
     let grid = if dims == 2 {
@@ -350,6 +343,7 @@ pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, Flo
         }],
         5,
     );
+    s.fill_below(level);
     let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     for _ in 0..20 {
         s.step(1e-3)?;
@@ -600,11 +594,23 @@ mod tests {
         // part's liquid fraction it stays at rest to round-off.
         let r = buoyancy_tank(2, 16, 0.6).unwrap();
         assert!(r.u_max < 1e-12, "{r:?}");
-        // A disc whose cap pierces the surface by 1.6 cells: the open parts' fractions
-        // there are not flat (they drift within the first steps), so the balance is
-        // not exact; the cell-centre potential gave 0.082 m/s, this 3.4e-4.
-        let r = buoyancy_tank(2, 32, 0.5).unwrap();
-        assert!(r.u_max < 1e-3, "{r:?}");
+    }
+
+    #[test]
+    fn bodies_piercing_the_surface_by_a_sliver_stay_at_rest() {
+        // A cap (0.5) or a bottom (0.7) a cell or two beyond the surface leaves open
+        // slivers in cut cells wholly above or below it. Filled with the whole cell's
+        // flat fraction, and their liquid exchanged with a neighbour row's fraction,
+        // liquid went where it could not stay and the tank moved (largest speed after
+        // 20 ms: 2-D 32 cells at 0.5 2.3e-4 m/s, 2-D 16 at 0.7 3.8e-3, 3-D 16 at 0.5
+        // 2.0e-3); filled from the open parts' volume profiles (`Solver::fill_below`),
+        // with the interface points and the exchange's target from the same profiles,
+        // they stay at rest to round-off.
+        for (dims, n, y) in [(2, 32, 0.5), (2, 16, 0.7), (3, 16, 0.5)] {
+            let r = buoyancy_tank(dims, n, y).unwrap();
+            assert!(r.u_max < 1e-12, "{dims}-D {n} at {y}: {r:?}");
+            assert!(r.volume_drift.abs() < 1e-12, "{dims}-D {n} at {y}: {r:?}");
+        }
     }
 
     #[test]

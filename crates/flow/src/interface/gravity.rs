@@ -37,15 +37,19 @@
 //! volume's: the open part's liquid plus the solid part's, which continues the surface
 //! into the solid at the contact angle. The face densities come from the open part
 //! alone (its liquid fraction m, `Solver::material_fraction`), and so must the
-//! potential: a cut cell's interface point is the height m h above the face its liquid
-//! lies against, along the normal's largest component, and the faces weight the cells
-//! by m (1 - m) (the same as c (1 - c) away from solids). Along a flat surface m is the
-//! same in every cell of the row, cut or not, so the potential is too and the balance
-//! holds. The plane of c instead tilts where the continuation is not flat, and a cell
-//! whose solid part alone holds liquid (m = 0 < c) gets a plane: with those a floating
-//! disc at 16 cells per unit reached 2e-3 m/s in 20 ms, and a towed capsule kept a 40
-//! mm/s jet of air over nearly empty cells ahead of it; now the disc stays at rest to
-//! round-off.
+//! potential: a cut cell's interface point is the height of m's liquid in the open
+//! part, filled slab by slab from the face the liquid lies against along the normal's
+//! largest component, through the open part's volume profile
+//! (`Embedded::open_height`: where in the cell the open volume lies), and the faces
+//! weight the cells by m (1 - m) (the same as c (1 - c) away from solids). Along a flat
+//! surface filled from the same profiles (`Solver::fill_below`) that height is the
+//! surface's in every cell of the row, cut or not, so the potential is too and the
+//! balance holds. The plane of c instead tilts where the continuation is not flat, and
+//! a cell whose solid part alone holds liquid (m = 0 < c) gets a plane: with those a
+//! floating disc at 16 cells per unit reached 2e-3 m/s in 20 ms, and a towed capsule
+//! kept a 40 mm/s jet of air over nearly empty cells ahead of it. A height m h over
+//! the whole cell balances a flat surface only where m is the same along the row,
+//! which a sliver of open volume wholly above or below the surface breaks.
 
 use crate::grid::Grid;
 
@@ -62,7 +66,7 @@ pub(crate) const NO_POINT: [f64; 3] = [f64::NAN; 3];
 /// faces normal to each other axis its height on that line is the fraction itself,
 /// whatever the plane's tilt, so a flat surface whose Youngs normals are slightly off
 /// still gets one potential; on any straight interface the point lies on it. In the cut
-/// cells of `solids` the point is at the open part's liquid height m h instead, and
+/// cells of `solids` the point is at the height of the open part's liquid instead, and
 /// fully solid cells or cut cells with m at 0 or 1 have none (module docs, "Solids").
 pub(crate) fn interface_points(
     grid: &Grid,
@@ -92,7 +96,10 @@ pub(crate) fn interface_points(
                 if cut.open[i] <= 1e-12 || !(m > 0.0 && m < 1.0) {
                     return NO_POINT;
                 }
-                x[d] = h * (m - 0.5) * n[d].signum();
+                let Some(y) = cut.embedded.open_height(i, d, n[d] > 0.0, m) else {
+                    return NO_POINT;
+                };
+                x[d] = h * y;
             }
             _ => {
                 // n_d x_d + sum_{t != d} n_t / 2 = alpha on the centre line
@@ -113,6 +120,8 @@ pub(crate) struct CutCells<'a> {
     pub open: &'a [f64],
     /// Liquid fraction of each cell's open part.
     pub fraction: &'a [f64],
+    /// The solids (their cut cells' open-volume profiles).
+    pub embedded: &'a crate::bodies::cut_cells::Embedded,
 }
 
 /// The correction on face a between cells `lo` and `hi` (per unit volume, \[N/m^3\]):

@@ -31,12 +31,20 @@
 //! along the wall mostly have their centres inside the body and carry no flux, so the
 //! liquid in the cell's fluid part would stay where it started and pin the contact
 //! line there (a 60 degree drop started at 90 stayed near 85 degrees with a wall row
-//! cut to 0.23). Their fluid part takes the fraction of the neighbour along the normal
-//! continued down to its height at the angle, and that neighbour gives or takes the
-//! liquid this moves (clamped to what it holds). The sample interpolates the open
-//! parts' fractions, not the whole cells': those carry the ghost liquid, which
-//! continues a flat surface into a curved solid only approximately, and moved liquid
-//! between the cut cells of a floating ball at rest (a still tank then stirred).
+//! cut to 0.23). Their fluid part takes the liquid that the interface near the
+//! neighbour along the normal, continued down to the small cell's height at the angle,
+//! leaves in it, and that neighbour gives or takes the liquid this moves (clamped to
+//! what it holds). The interface is found as a position along its normal's largest
+//! axis in the resolved cells near the sample point, a cut cell's from its open part's
+//! volume profile, and turned into the small cell's fraction through the small cell's
+//! own profile (`interface_height`, `Embedded::open_fraction_below`): a sliver of
+//! open volume wholly above a flat surface then takes no liquid, and one below it is
+//! full. (Taking the neighbour row's fraction itself, as first built, put the row's
+//! liquid into such slivers, and a still tank with a body piercing its surface by a
+//! cell stirred.) Where no resolved interface is near, the fraction of the open parts
+//! there is taken. Both read the open parts' fractions, not the whole cells': those
+//! carry the ghost liquid, which continues a flat surface into a curved solid only
+//! approximately, and moved liquid between the cut cells of a floating ball at rest.
 //!
 //! The solid parts are kept in [`crate::interface::vof::Vof::solid_part`] (as fractions of the
 //! whole cell) and left out of [`crate::interface::vof::Vof::volume`]; the small-cell exchange
@@ -264,7 +272,23 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
                 }
             }
         }
-        let target = interpolate(grid, vof, open_part, p);
+        // the interface's position along the normal's axis found near p and carried
+        // to the small cell, turned into its open part's fraction through the open
+        // part's volume profile; where no resolved interface is near, the row's fraction
+        let ni = vof.normal(c0, is);
+        let target = interface_height(grid, e, open_part, ni, p)
+            .and_then(|(axis, from_low, at_p)| {
+                // a crossing interface is carried along with the angle's shift; one
+                // parallel to the merge axis's layer keeps its height
+                let carried = if inb[axis] != is[axis] {
+                    at_p
+                } else {
+                    at_p + xs[axis] - p[axis]
+                };
+                let below = e.open_fraction_below(sm, axis, carried)?;
+                Some(if from_low { below } else { 1.0 - below })
+            })
+            .unwrap_or_else(|| interpolate(grid, vof, open_part, p));
         let old = c0[sm] - vof.solid_part[sm];
         // liquid (as a fraction of a cell) moved from the neighbour into the small cell
         let want = cs_s * target - old;
@@ -284,6 +308,123 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         vof.c[sm] += dv;
         vof.c[nb] -= dv;
     }
+}
+
+/// Rings of columns [`interface_height`] searches beyond the columns around its point.
+const HEIGHT_RINGS: isize = 2;
+
+/// The interface's position along the largest axis d of the normal `n` (out of the
+/// liquid) near the point x \[m\], with that axis and whether the liquid lies on its low
+/// side. Sampled in the cells within one cell of x along d whose open parts are
+/// interfacial and at least [`SMALL`](crate::bodies::wetting_band::SMALL) of the cell
+/// (small cut cells are what the exchange sets), weighted by f (1 - f) (f the open
+/// part's liquid fraction, as the body force's potentials are: a nearly full or empty
+/// cell's position is continuous in its fraction, and round-off liquid in a gas cell
+/// does not count): first in the columns around x with the multilinear weights of x's
+/// position across d, and where none of those holds the interface (the surface crosses
+/// the small cell itself), in the rings of columns up to [`HEIGHT_RINGS`] cells
+/// around, nearest ring first. A cut cell's position comes from its open part's volume
+/// profile, so along a flat surface every cell of a row gives the same one. None
+/// where no such cell is near.
+fn interface_height(
+    grid: &Grid,
+    e: &Embedded,
+    open_part: &[f64],
+    n: [f64; 3],
+    x: [f64; 3],
+) -> Option<(usize, bool, f64)> {
+    let dims = if grid.is_2d() { 2 } else { 3 };
+    let d = (0..dims).fold(0, |b, a| if n[a].abs() > n[b].abs() { a } else { b });
+    if n[d] == 0.0 {
+        return None;
+    }
+    let from_low = n[d] > 0.0;
+    let h = grid.h;
+    let cells = [grid.nx as isize, grid.ny as isize, grid.nz as isize];
+    let pos = |a: usize| (x[a] - grid.origin[a]) / h;
+    // the row of x along d, and the column's position across it
+    let row = pos(d).floor() as isize;
+    let mut i0 = [0isize; 3];
+    let mut w = [0.0; 3];
+    let mut near = [0isize; 3];
+    for a in 0..dims {
+        let q = pos(a) - 0.5;
+        i0[a] = q.floor() as isize;
+        w[a] = q - i0[a] as f64;
+        near[a] = pos(a).floor() as isize;
+    }
+    // the f (1 - f)-weighted position of the interfacial cells of one column
+    let column = |q: [isize; 3], wt: f64, sum: &mut f64, weight: &mut f64| {
+        for r in row - 1..=row + 1 {
+            let mut q = q;
+            q[d] = r;
+            if (0..dims).any(|a| q[a] < 0 || q[a] >= cells[a]) {
+                continue;
+            }
+            let id = grid.c(q[0] as usize, q[1] as usize, q[2] as usize);
+            let open = e.fractions.cell[id];
+            let f = open_part[id];
+            if open < crate::bodies::wetting_band::SMALL || !(f > 0.0 && f < 1.0) {
+                continue;
+            }
+            let offset = if open < 1.0 {
+                match e.open_height(id, d, from_low, f) {
+                    Some(y) => y,
+                    None => continue,
+                }
+            } else if from_low {
+                f - 0.5
+            } else {
+                0.5 - f
+            };
+            let centre = grid.origin[d] + (r as f64 + 0.5) * h;
+            let wf = wt * f * (1.0 - f);
+            *sum += wf * (centre + offset * h);
+            *weight += wf;
+        }
+    };
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for m in 0..(1usize << dims) {
+        if (m >> d) & 1 == 1 {
+            continue;
+        }
+        let mut q = i0;
+        let mut wt = 1.0;
+        for a in (0..dims).filter(|&a| a != d) {
+            if (m >> a) & 1 == 1 {
+                q[a] += 1;
+                wt *= w[a];
+            } else {
+                wt *= 1.0 - w[a];
+            }
+        }
+        if wt != 0.0 {
+            column(q, wt, &mut sum, &mut weight);
+        }
+    }
+    // the axes across d (the second only in 3-D)
+    let t0 = usize::from(d == 0);
+    let t1 = (dims == 3).then(|| 3 - d - t0);
+    for ring in 1..=HEIGHT_RINGS {
+        if weight > 0.0 {
+            break;
+        }
+        let span = if t1.is_some() { ring } else { 0 };
+        for o0 in -ring..=ring {
+            for o1 in -span..=span {
+                if o0.abs().max(o1.abs()) != ring {
+                    continue;
+                }
+                let mut q = near;
+                q[t0] += o0;
+                if let Some(t1) = t1 {
+                    q[t1] += o1;
+                }
+                column(q, 1.0, &mut sum, &mut weight);
+            }
+        }
+    }
+    (weight > 0.0).then(|| (d, from_low, sum / weight))
 }
 
 /// Multilinear interpolation of the fractions `c` at x (ghosts beyond the domain).

@@ -118,6 +118,39 @@ impl Solver {
         self.update_properties();
     }
 
+    /// Fills a two-phase run with liquid below the height `level` \[m\] along y
+    /// (gravity's axis in the set-ups) and gas above: open cells with the flat
+    /// surface's fraction, the cut cells' open parts from their open-volume profiles,
+    /// the model the body force's interface points and the contact-line exchange read
+    /// ([`crate::bodies::cut_cells::Embedded::open_height`]). A whole cell's flat
+    /// fraction would put liquid in an open sliver above the surface (or gas below it),
+    /// which the contact-line exchange then moves and the tank stirs. Fully solid cells
+    /// keep their (ghost) fractions. Call after [`Solver::set_embedded`] and
+    /// [`Solver::set_two_phase`]; without bodies the open cells alone are filled.
+    pub fn fill_below(&mut self, level: f64) {
+        let g = self.grid;
+        let Some(tp) = self.two_phase.as_mut() else {
+            return;
+        };
+        let e = self.embedded.as_ref();
+        let has_parts = tp.vof.solid_part.len() == tp.vof.c.len();
+        for id in 0..tp.vof.c.len() {
+            let cs = e.map_or(1.0, |e| e.fractions.cell[id]);
+            let j = (id / g.nx) % g.ny;
+            let flat = ((level - g.origin[1] - j as f64 * g.h) / g.h).clamp(0.0, 1.0);
+            if cs >= 1.0 {
+                tp.vof.c[id] = flat;
+            } else if let (Some(m), true) = (
+                e.and_then(|e| e.open_fraction_below(id, 1, level)),
+                has_parts,
+            ) {
+                tp.vof.c[id] = cs * m + tp.vof.solid_part[id];
+            }
+        }
+        self.refresh_wetting();
+        self.update_properties();
+    }
+
     /// Surface tension coefficient of a two-phase run.
     pub fn set_surface_tension(&mut self, sigma: f64) {
         if let Some(tp) = &mut self.two_phase {

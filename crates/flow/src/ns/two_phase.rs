@@ -377,6 +377,7 @@ impl Solver {
             let cut = self.embedded.as_ref().map(|e| gravity::CutCells {
                 open: &e.fractions.cell,
                 fraction: self.material_fraction(),
+                embedded: e,
             });
             gravity::interface_points(&self.grid, &mat.planes, cut, &mut mat.points);
         }
