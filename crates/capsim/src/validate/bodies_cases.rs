@@ -111,7 +111,11 @@ pub(super) fn bodies_section(s: &mut Report, quick: bool) -> Result<()> {
         s,
         "\n### `buoyancy-tank`: body at rest in a still water/air tank (rho 1000/1.2, g = 9.81)\n\n\
          Pressure force against the weight of the displaced water and air; largest velocity after 20 steps of \
-         1 ms from rest. Targets: within 0.5 %, velocities below 1e-8.\n\n\
+         1 ms from rest. Body of radius 0.15 in the unit box, the surface at 0.6, the body's centre at 0.35 \
+         (submerged), 0.5 (its cap pierces the surface by 0.05: open slivers of cut cells wholly above the \
+         surface), 0.6 (half) or 0.7 (its bottom 0.05 below the surface). Targets: within 0.5 % (from 64 cells \
+         per unit; the bottom-piercing body's at 128: its exact force is mostly a small cap's, 11 % of the \
+         disc in water, so the same pressure error weighs ~9 times more), velocities below 1e-8.\n\n\
          | dims | cells per unit | body | force / exact - 1 | max abs(u) | liquid volume drift |\n|---|---|---|---|---|---|"
     );
     let runs: &[(usize, usize)] = if quick {
@@ -122,7 +126,12 @@ pub(super) fn bodies_section(s: &mut Report, quick: bool) -> Result<()> {
     let mut prev: Option<f64> = None;
     let mut orders = Vec::new();
     for &(dims, n) in runs {
-        for (y, label) in [(0.35, "submerged"), (0.6, "floating (half)")] {
+        for (y, label) in [
+            (0.35, "submerged"),
+            (0.5, "cap 0.05 above the surface"),
+            (0.6, "floating (half)"),
+            (0.7, "bottom 0.05 below the surface"),
+        ] {
             let r = bodies::buoyancy_tank(dims, n, y)?;
             let e = r.force / r.exact - 1.0;
             let _ = writeln!(
@@ -137,7 +146,10 @@ pub(super) fn bodies_section(s: &mut Report, quick: bool) -> Result<()> {
                 format!("abs(force / exact - 1), {dims}-D, {n} cells per unit, {label}"),
                 e.abs(),
                 Target::AtMost(0.005),
-                n >= 64,
+                // the bottom-piercing body's exact force is small (the water holds 11 %
+                // of the disc), so the same pressure error weighs ~9 x more: judged on
+                // the finest 2-D grid only
+                n >= if y == 0.7 { 128 } else { 64 },
             );
             s.check(
                 "buoyancy-tank",
