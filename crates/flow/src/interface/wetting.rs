@@ -384,20 +384,8 @@ fn interface_height(
         }
     };
     let (mut sum, mut weight) = (0.0, 0.0);
-    for m in 0..(1usize << dims) {
-        if (m >> d) & 1 == 1 {
-            continue;
-        }
-        let mut q = i0;
-        let mut wt = 1.0;
-        for a in (0..dims).filter(|&a| a != d) {
-            if (m >> a) & 1 == 1 {
-                q[a] += 1;
-                wt *= w[a];
-            } else {
-                wt *= 1.0 - w[a];
-            }
-        }
+    for m in (0..(1usize << dims)).filter(|m| (m >> d) & 1 == 0) {
+        let (q, wt) = corner(i0, w, m, dims, Some(d));
         if wt != 0.0 {
             column(q, wt, &mut sum, &mut weight);
         }
@@ -439,21 +427,35 @@ fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
     }
     let mut v = 0.0;
     for m in 0..(1usize << d) {
-        let mut q = i0;
-        let mut wt = 1.0;
-        for a in 0..d {
-            if (m >> a) & 1 == 1 {
-                q[a] += 1;
-                wt *= w[a];
-            } else {
-                wt *= 1.0 - w[a];
-            }
-        }
+        let (q, wt) = corner(i0, w, m, d, None);
         if wt != 0.0 {
             v += wt * vof.at(c, q);
         }
     }
     v.clamp(0.0, 1.0)
+}
+
+/// Corner `m` (bit a: the upper cell along axis a) of the multilinear stencil whose
+/// lower corner is `i0` and whose fractional positions are `w`, over the axes below
+/// `dims` except `skip`: the cell and its weight.
+fn corner(
+    i0: [isize; 3],
+    w: [f64; 3],
+    m: usize,
+    dims: usize,
+    skip: Option<usize>,
+) -> ([isize; 3], f64) {
+    let mut q = i0;
+    let mut wt = 1.0;
+    for a in (0..dims).filter(|&a| Some(a) != skip) {
+        if (m >> a) & 1 == 1 {
+            q[a] += 1;
+            wt *= w[a];
+        } else {
+            wt *= 1.0 - w[a];
+        }
+    }
+    (q, wt)
 }
 
 #[cfg(test)]
