@@ -646,6 +646,75 @@ mod tests {
     }
 
     #[test]
+    fn open_profiles_place_a_floor_and_invert_each_other() {
+        // a floor whose top lies a quarter of the way up row 3 (a slab boundary of the
+        // 8-slab profile): the open part of that row is its upper three quarters, so a
+        // level at the row's middle holds a third of it, and that third's liquid
+        // height is the row's middle
+        let h = 1.0 / 16.0;
+        let g = Grid::new_2d(16, 16, h);
+        let top = 3.25 * h;
+        let floor = Shape::Box {
+            lo: [-1.0, -1.0, -1.0],
+            hi: [2.0, top, 1.0],
+        };
+        let e = Embedded::new(
+            &g,
+            vec![Body {
+                shape: floor,
+                velocity: [0.0; 3],
+            }],
+            4,
+        );
+        let id = g.c(5, 3, 0);
+        let below = e.open_fraction_below(id, 1, 3.5 * h).unwrap();
+        assert!((below - 1.0 / 3.0).abs() < 1e-12, "{below}");
+        assert!(e.open_fraction_below(id, 1, top - 0.1 * h).unwrap() == 0.0);
+        let y = e.open_height(id, 1, true, 1.0 / 3.0).unwrap();
+        assert!(y.abs() < 1e-12, "{y}");
+        // filled from above, the same third is the cell's top quarter: the surface a
+        // quarter of a cell above the centre
+        let y = e.open_height(id, 1, false, 1.0 / 3.0).unwrap();
+        assert!((y - 0.25).abs() < 1e-12, "{y}");
+        // cells that are not cut have no profile
+        assert!(e.open_height(g.c(5, 8, 0), 1, true, 0.5).is_none());
+        // on a ball's cut cells, every axis and side: height and fraction below invert
+        let g = Grid::new_3d(12, 12, 12, 1.0 / 12.0);
+        let ball = Shape::Sphere {
+            centre: [0.5, 0.5, 0.5],
+            radius: 0.3,
+        };
+        let e = Embedded::new(
+            &g,
+            vec![Body {
+                shape: ball,
+                velocity: [0.0; 3],
+            }],
+            4,
+        );
+        let mut checked = 0;
+        for id in 0..g.cells() {
+            let (i, j, k) = (id % 12, (id / 12) % 12, id / 144);
+            let lo = [i, j, k].map(|q| q as f64 * g.h);
+            for a in 0..3 {
+                for m in [0.1, 0.5, 0.9] {
+                    let Some(y) = e.open_height(id, a, true, m) else {
+                        continue;
+                    };
+                    let level = lo[a] + (y + 0.5) * g.h;
+                    let back = e.open_fraction_below(id, a, level).unwrap();
+                    assert!(
+                        (back - m).abs() < 1e-12,
+                        "cell {id} axis {a}: {m} -> {back}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 300, "{checked}");
+    }
+
+    #[test]
     fn pieces_of_a_sphere_close_and_sum_to_its_area() {
         let g = Grid::new_3d(24, 24, 24, 1.0 / 24.0);
         let r = 0.3;
