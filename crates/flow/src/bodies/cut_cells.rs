@@ -696,12 +696,12 @@ mod tests {
         for id in 0..g.cells() {
             let (i, j, k) = (id % 12, (id / 12) % 12, id / 144);
             let lo = [i, j, k].map(|q| q as f64 * g.h);
-            for a in 0..3 {
+            for (a, low) in lo.iter().enumerate() {
                 for m in [0.1, 0.5, 0.9] {
                     let Some(y) = e.open_height(id, a, true, m) else {
                         continue;
                     };
-                    let level = lo[a] + (y + 0.5) * g.h;
+                    let level = low + (y + 0.5) * g.h;
                     let back = e.open_fraction_below(id, a, level).unwrap();
                     assert!(
                         (back - m).abs() < 1e-12,
