@@ -614,6 +614,35 @@ mod tests {
     }
 
     #[test]
+    fn the_flat_fill_holds_the_liquid_below_its_level() {
+        // a disc of radius 0.15 centred 0.05 below the level 0.6 on 64 cells: the
+        // liquid is the box's area below the level less the disc's part below it,
+        // r^2 (pi - acos(d / r)) + d sqrt(r^2 - d^2) with d = 0.05 (the segment above
+        // the level removed); the whole cells' flat fractions would count the disc's
+        // part as liquid wherever it is cut
+        let (n, level, r, yc) = (64, 0.6, 0.15, 0.55);
+        let grid = Grid::new_2d(n, n, 1.0 / n as f64);
+        let mut s = still_tank(grid, level);
+        s.set_embedded(
+            vec![Body {
+                shape: Shape::Sphere {
+                    centre: [0.5, yc, 0.0],
+                    radius: r,
+                },
+                velocity: [0.0; 3],
+            }],
+            5,
+        );
+        s.fill_below(level);
+        let d: f64 = level - yc;
+        let below = r * r * (PI - (d / r).acos()) + d * (r * r - d * d).sqrt();
+        let exact = level - below;
+        let vol = s.two_phase.as_ref().unwrap().vof.volume();
+        // (the whole cells' fractions: 3.9e-5; the profiles' sampling: 9e-7)
+        assert!((vol / exact - 1.0).abs() < 1e-5, "{vol} against {exact}");
+    }
+
+    #[test]
     fn a_floating_ball_in_3d_stays_at_rest() {
         // The small cut cells' exchange (interface/wetting.rs) sampled the whole cells'
         // fractions, whose ghost liquid continues a flat surface into the ball only
