@@ -26,6 +26,7 @@
 //! level gradient as normal). The pressure force on a body is sum p_b S with p_b the
 //! cell pressure extrapolated linearly to the centroid (exact for hydrostatics).
 
+use super::open_profile::OpenProfiles;
 use super::Body;
 use crate::bodies::shapes::{fractions, Shape, SolidFractions};
 use crate::grid::Grid;
@@ -76,17 +77,10 @@ pub struct Embedded {
     /// where contact lines live. The surface-tension face curvatures are not
     /// c (1 - c)-weighted there ([`crate::interface::tension::face_force`]).
     pub(crate) near_solid: Vec<bool>,
-    /// Per cut cell (index through `profile_index`) and axis: the open volume of each of
-    /// [`PROFILE_SLABS`] equal slabs across the cell, as fractions of the cell (sampled
-    /// on a [`PROFILE_SLABS`]^d lattice): where in the cell its open part lies.
-    pub(crate) open_profile: Vec<[[f64; PROFILE_SLABS]; 3]>,
-    /// Per cell: index into `open_profile`, u32::MAX where the cell is not cut.
-    pub(crate) profile_index: Vec<u32>,
+    /// Where in each cut cell its open volume lies.
+    pub(crate) open_profiles: OpenProfiles,
     grid: Grid,
 }
-
-/// Slabs per axis of a cut cell's open-volume profile ([`Embedded::open_height`]).
-pub const PROFILE_SLABS: usize = 8;
 
 /// Cells within `w` cells (Chebyshev distance, z only in 3-D) of a cell whose fluid
 /// fraction is below one.
@@ -196,6 +190,9 @@ impl Embedded {
                 }
             }
         }
+        let open_profiles = OpenProfiles::new(grid, &fractions.cell, |x| {
+            super::nearest(&bodies, x, two_d).0
+        });
         let mut e = Self {
             bodies,
             fractions,
@@ -206,20 +203,10 @@ impl Embedded {
             contact_angle: Vec::new(),
             wetting: crate::bodies::wetting_band::WettingBand::default(),
             near_solid: Vec::new(),
-            open_profile: Vec::new(),
-            profile_index: Vec::new(),
+            open_profiles,
             grid: *grid,
         };
         e.near_solid = near_solid(grid, &e.fractions.cell, 2);
-        e.profile_index = vec![u32::MAX; grid.cells()];
-        for id in 0..grid.cells() {
-            let cs = e.fractions.cell[id];
-            if cs > 0.0 && cs < 1.0 {
-                let p = e.sample_profile(id);
-                e.profile_index[id] = e.open_profile.len() as u32;
-                e.open_profile.push(p);
-            }
-        }
         e.contact_angle = vec![std::f64::consts::FRAC_PI_2; e.bodies.len()];
         e.wetting =
             crate::bodies::wetting_band::WettingBand::new(grid, &e.bodies, &e.fractions.cell);
@@ -291,95 +278,14 @@ impl Embedded {
         Some(sum)
     }
 
-    /// The open-volume profile of cell `id` along each axis (see `open_profile`).
-    fn sample_profile(&self, id: usize) -> [[f64; PROFILE_SLABS]; 3] {
-        let g = &self.grid;
-        let (nx, ny) = (g.nx, g.ny);
-        let idx = [id % nx, (id / nx) % ny, id / (nx * ny)];
-        let lo = [0, 1, 2].map(|a| g.origin[a] + idx[a] as f64 * g.h);
-        let s = PROFILE_SLABS;
-        let sz = if g.is_2d() { 1 } else { s };
-        let w = 1.0 / (s * s * sz) as f64;
-        let mut out = [[0.0; PROFILE_SLABS]; 3];
-        for k in 0..sz {
-            for j in 0..s {
-                for i in 0..s {
-                    let q = [i, j, k];
-                    let mut x = [0.0; 3];
-                    for a in 0..3 {
-                        x[a] = if a == 2 && g.is_2d() {
-                            0.0
-                        } else {
-                            lo[a] + (q[a] as f64 + 0.5) / s as f64 * g.h
-                        };
-                    }
-                    if self.level(x) > 0.0 {
-                        for a in 0..3 {
-                            out[a][q[a]] += w;
-                        }
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    /// Height of the liquid in cut cell `id` along `axis`, as the offset of its surface
-    /// from the cell's centre in cells (-0.5..0.5), when the liquid fills the fraction
-    /// `m` of the open part from the low face (`from_low`) or the high one, each slab of
-    /// the open-volume profile filled in turn and uniformly within. None for a cell that
-    /// is not cut or whose sampled open part is empty.
+    /// [`OpenProfiles::height`] of cut cell `id`.
     pub fn open_height(&self, id: usize, axis: usize, from_low: bool, m: f64) -> Option<f64> {
-        let k = *self.profile_index.get(id)?;
-        if k == u32::MAX {
-            return None;
-        }
-        let p = &self.open_profile[k as usize][axis];
-        let total: f64 = p.iter().sum();
-        if total <= 0.0 {
-            return None;
-        }
-        let target = m.clamp(0.0, 1.0) * total;
-        let s = PROFILE_SLABS;
-        let mut acc = 0.0;
-        let mut x = 1.0;
-        for t in 0..s {
-            let v = p[if from_low { t } else { s - 1 - t }];
-            if v > 0.0 && acc + v >= target {
-                x = (t as f64 + (target - acc) / v) / s as f64;
-                break;
-            }
-            acc += v;
-        }
-        Some(if from_low { x - 0.5 } else { 0.5 - x })
+        self.open_profiles.height(id, axis, from_low, m)
     }
 
-    /// The fraction of cut cell `id`'s open part on the low side of the height `level`
-    /// along `axis` (the same slab model as [`Embedded::open_height`], so that the two
-    /// invert each other). None for a cell that is not cut or whose sampled open part
-    /// is empty.
+    /// [`OpenProfiles::fraction_below`] of cut cell `id`.
     pub fn open_fraction_below(&self, id: usize, axis: usize, level: f64) -> Option<f64> {
-        let k = *self.profile_index.get(id)?;
-        if k == u32::MAX {
-            return None;
-        }
-        let g = &self.grid;
-        let (nx, ny) = (g.nx, g.ny);
-        let idx = [id % nx, (id / nx) % ny, id / (nx * ny)];
-        let lo = g.origin[axis] + idx[axis] as f64 * g.h;
-        let p = &self.open_profile[k as usize][axis];
-        let total: f64 = p.iter().sum();
-        if total <= 0.0 {
-            return None;
-        }
-        let s = PROFILE_SLABS as f64;
-        let y = ((level - lo) / g.h * s).clamp(0.0, s);
-        let full = y.floor() as usize;
-        let mut below: f64 = p[..full.min(PROFILE_SLABS)].iter().sum();
-        if full < PROFILE_SLABS {
-            below += (y - full as f64) * p[full];
-        }
-        Some(below / total)
+        self.open_profiles.fraction_below(id, axis, level)
     }
 
     /// The union's level function at x.
@@ -643,75 +549,6 @@ mod tests {
                 assert_eq!(e.near_solid[g.c(i, j, 0)], j <= 5, "cell ({i}, {j})");
             }
         }
-    }
-
-    #[test]
-    fn open_profiles_place_a_floor_and_invert_each_other() {
-        // a floor whose top lies a quarter of the way up row 3 (a slab boundary of the
-        // 8-slab profile): the open part of that row is its upper three quarters, so a
-        // level at the row's middle holds a third of it, and that third's liquid
-        // height is the row's middle
-        let h = 1.0 / 16.0;
-        let g = Grid::new_2d(16, 16, h);
-        let top = 3.25 * h;
-        let floor = Shape::Box {
-            lo: [-1.0, -1.0, -1.0],
-            hi: [2.0, top, 1.0],
-        };
-        let e = Embedded::new(
-            &g,
-            vec![Body {
-                shape: floor,
-                velocity: [0.0; 3],
-            }],
-            4,
-        );
-        let id = g.c(5, 3, 0);
-        let below = e.open_fraction_below(id, 1, 3.5 * h).unwrap();
-        assert!((below - 1.0 / 3.0).abs() < 1e-12, "{below}");
-        assert!(e.open_fraction_below(id, 1, top - 0.1 * h).unwrap() == 0.0);
-        let y = e.open_height(id, 1, true, 1.0 / 3.0).unwrap();
-        assert!(y.abs() < 1e-12, "{y}");
-        // filled from above, the same third is the cell's top quarter: the surface a
-        // quarter of a cell above the centre
-        let y = e.open_height(id, 1, false, 1.0 / 3.0).unwrap();
-        assert!((y - 0.25).abs() < 1e-12, "{y}");
-        // cells that are not cut have no profile
-        assert!(e.open_height(g.c(5, 8, 0), 1, true, 0.5).is_none());
-        // on a ball's cut cells, every axis and side: height and fraction below invert
-        let g = Grid::new_3d(12, 12, 12, 1.0 / 12.0);
-        let ball = Shape::Sphere {
-            centre: [0.5, 0.5, 0.5],
-            radius: 0.3,
-        };
-        let e = Embedded::new(
-            &g,
-            vec![Body {
-                shape: ball,
-                velocity: [0.0; 3],
-            }],
-            4,
-        );
-        let mut checked = 0;
-        for id in 0..g.cells() {
-            let (i, j, k) = (id % 12, (id / 12) % 12, id / 144);
-            let lo = [i, j, k].map(|q| q as f64 * g.h);
-            for (a, low) in lo.iter().enumerate() {
-                for m in [0.1, 0.5, 0.9] {
-                    let Some(y) = e.open_height(id, a, true, m) else {
-                        continue;
-                    };
-                    let level = low + (y + 0.5) * g.h;
-                    let back = e.open_fraction_below(id, a, level).unwrap();
-                    assert!(
-                        (back - m).abs() < 1e-12,
-                        "cell {id} axis {a}: {m} -> {back}"
-                    );
-                    checked += 1;
-                }
-            }
-        }
-        assert!(checked > 300, "{checked}");
     }
 
     #[test]
