@@ -1,7 +1,7 @@
 //! Embedded solid bodies as geometry: implicit shapes and their cell and face
 //! fractions ([`shapes`]), the cut cells, wall crossings and surface pieces
-//! ([`cut_cells`]), where in a cut cell its open volume lies ([`open_profile`]), and the layer next to the surfaces where contact angles act
-//! ([`wetting_band`]). Reads the grid only; the loads on bodies (which read the flow)
+//! ([`cut_cells`]), where in a cut cell its open volume lies ([`open_profile`]), and
+//! the layer next to the surfaces where contact angles act ([`wetting_band`]). Reads the grid only; the loads on bodies (which read the flow)
 //! are in [`crate::ns::loads`].
 
 pub mod cut_cells;

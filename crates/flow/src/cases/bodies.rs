@@ -325,6 +325,18 @@ pub(crate) fn still_tank(grid: Grid, level: f64) -> Solver {
 /// below the surface, the cut cells' open parts from their geometry
 /// ([`Solver::fill_below`]; their solid parts carry the contact line's ghost liquid).
 pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, FlowError> {
+    buoyancy_tank_with_tension(dims, n, y_body, 0.0)
+}
+
+/// [`buoyancy_tank`] with surface tension `sigma` \[N/m\] (0: none) and the bodies'
+/// default 90 degree contact angle, with which a flat surface through a half-floating
+/// body's centre is in equilibrium.
+pub fn buoyancy_tank_with_tension(
+    dims: usize,
+    n: usize,
+    y_body: f64,
+    sigma: f64,
+) -> Result<Buoyancy, FlowError> {
     let h = 1.0 / n as f64;
     let grid = if dims == 2 {
         Grid::new_2d(n, n, h)
@@ -335,6 +347,9 @@ pub fn buoyancy_tank(dims: usize, n: usize, y_body: f64) -> Result<Buoyancy, Flo
     let level = 0.6;
     let r = 0.15;
     let mut s = still_tank(grid, level);
+    if sigma > 0.0 {
+        s.set_surface_tension(sigma);
+    }
     let centre = [0.5, y_body, if dims == 2 { 0.0 } else { 0.5 }];
     s.set_embedded(
         vec![Body {

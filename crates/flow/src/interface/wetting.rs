@@ -344,15 +344,8 @@ fn interface_height(
     let pos = |a: usize| (x[a] - grid.origin[a]) / h;
     // the row of x along d, and the column's position across it
     let row = pos(d).floor() as isize;
-    let mut i0 = [0isize; 3];
-    let mut w = [0.0; 3];
-    let mut near = [0isize; 3];
-    for a in 0..dims {
-        let q = pos(a) - 0.5;
-        i0[a] = q.floor() as isize;
-        w[a] = q - i0[a] as f64;
-        near[a] = pos(a).floor() as isize;
-    }
+    let (i0, w) = stencil(grid, x, dims);
+    let near = [0, 1, 2].map(|a| if a < dims { pos(a).floor() as isize } else { 0 });
     // the f (1 - f)-weighted position of the interfacial cells of one column
     let column = |q: [isize; 3], wt: f64, sum: &mut f64, weight: &mut f64| {
         for r in row - 1..=row + 1 {
@@ -418,13 +411,7 @@ fn interface_height(
 /// Multilinear interpolation of the fractions `c` at x (ghosts beyond the domain).
 fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
     let d = if grid.is_2d() { 2 } else { 3 };
-    let mut i0 = [0isize; 3];
-    let mut w = [0.0; 3];
-    for a in 0..d {
-        let q = (x[a] - grid.origin[a]) / grid.h - 0.5;
-        i0[a] = q.floor() as isize;
-        w[a] = q - i0[a] as f64;
-    }
+    let (i0, w) = stencil(grid, x, d);
     let mut v = 0.0;
     for m in 0..(1usize << d) {
         let (q, wt) = corner(i0, w, m, d, None);
@@ -433,6 +420,19 @@ fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
         }
     }
     v.clamp(0.0, 1.0)
+}
+
+/// The multilinear stencil of x \[m\] over the axes below `dims`: its lower corner cell
+/// and x's fractional position from that cell's centre along each axis.
+fn stencil(grid: &Grid, x: [f64; 3], dims: usize) -> ([isize; 3], [f64; 3]) {
+    let mut i0 = [0isize; 3];
+    let mut w = [0.0; 3];
+    for a in 0..dims {
+        let q = (x[a] - grid.origin[a]) / grid.h - 0.5;
+        i0[a] = q.floor() as isize;
+        w[a] = q - i0[a] as f64;
+    }
+    (i0, w)
 }
 
 /// Corner `m` (bit a: the upper cell along axis a) of the multilinear stencil whose

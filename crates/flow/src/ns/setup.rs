@@ -140,10 +140,10 @@ impl Solver {
             let flat = ((level - g.origin[1] - j as f64 * g.h) / g.h).clamp(0.0, 1.0);
             if cs >= 1.0 {
                 tp.vof.c[id] = flat;
-            } else if let (Some(m), true) = (
-                e.and_then(|e| e.open_fraction_below(id, 1, level)),
-                has_parts,
-            ) {
+            } else if let Some(m) = e
+                .filter(|_| has_parts)
+                .and_then(|e| e.open_fraction_below(id, 1, level))
+            {
                 tp.vof.c[id] = cs * m + tp.vof.solid_part[id];
             }
         }
