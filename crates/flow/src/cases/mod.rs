@@ -7,6 +7,7 @@ pub mod eccentric_rod;
 pub mod interfacial;
 pub mod rising_bubble;
 pub mod sloshing;
+pub mod tube_meniscus;
 
 pub use dam_break::{
     dam_break, dam_break_with, interfoam_dam_break, largest_relative_difference, martin_moyce,

@@ -1,0 +1,125 @@
+//! The capsule's tube in cross-section (2-D) without the capsule: a lumen of radius 12 mm
+//! filled to 5.5 mm below its axis with the CFD's liquid (1060 kg/m^3, 0.3 Pa s) under
+//! air, surface tension 0.07275 N/m, a 90 degree contact angle on the wall, gravity 9.81.
+//! The flat start is not in equilibrium: the meniscus forms at the wall and the centre's
+//! level rises. `cargo run --release -p flow --example tube_meniscus CELL T_END`; prints
+//! the centre column's level and the largest speed against time.
+use flow::{Bc, Body, Fluid, Grid, Shape, Solver};
+
+fn main() {
+    let arg = |i: usize, d: f64| {
+        std::env::args()
+            .nth(i)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (h, t_end) = (arg(1, 1e-3), arg(2, 0.2));
+    let r = 12e-3;
+    let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
+    let ny = ((2.0 * r / h).ceil() as usize + 2).next_multiple_of(4);
+    let grid = Grid::new_2d(nx, ny, h);
+    let cy = 0.5 * ny as f64 * h;
+    let level = cy - 5.5e-3;
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
+    let liquid = Fluid { rho: 1060.0, mu: 0.3 };
+    let air = Fluid {
+        rho: 1.25,
+        mu: 1.8e-5,
+    };
+    let mut s = Solver::new(grid, bc, liquid);
+    s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
+    s.fill_below(level);
+    s.set_surface_tension(0.07275);
+    s.body = [0.0, -9.81, 0.0];
+    s.control.implicit_viscosity = true;
+    s.set_embedded(
+        vec![Body {
+            shape: Shape::Tube {
+                centre: [0.0, cy, 0.0],
+                axis: 2,
+                radius: r,
+            },
+            velocity: [0.0; 3],
+        }],
+        5,
+    );
+    s.fill_below(level);
+    // the centre column's level: the lumen's floor averaged over the column, plus the
+    // column's liquid area over its width
+    let floor: f64 = (0..64)
+        .map(|q| {
+            let x = (q as f64 + 0.5) / 64.0 * h;
+            cy - (r * r - x * x).sqrt()
+        })
+        .sum::<f64>()
+        / 64.0;
+    let centre_level = |s: &Solver| {
+        let open = &s.embedded.as_ref().expect("tube").fractions.cell;
+        let m = s.material_fraction();
+        floor + h * (0..ny).map(|j| open[grid.c(0, j, 0)] * m[grid.c(0, j, 0)]).sum::<f64>()
+    };
+    let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    let l0 = centre_level(&s);
+    println!(
+        "grid {nx} x {ny}, h {h:e} m; flat level {:+.4} mm from the axis, centre column {:+.4} mm",
+        1e3 * (level - cy),
+        1e3 * (l0 - cy)
+    );
+    let mut next = 0.0;
+    let mut steps = 0;
+    while s.t < t_end * (1.0 - 1e-12) {
+        let dt = s.stable_dt().min(t_end - s.t);
+        s.step(dt).expect("steps");
+        steps += 1;
+        if s.t >= next - 1e-12 {
+            next += t_end / 20.0;
+            let vol = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+            println!(
+                "t {:.4} s  centre level rise {:+.4} mm  max|u| {:.3e} m/s  volume drift {:.1e}  steps {steps}",
+                s.t,
+                1e3 * (centre_level(&s) - l0),
+                s.max_face_speed(),
+                vol / vol0 - 1.0
+            );
+        }
+    }
+    // where the fastest face is, and the cells with liquid and gas near the wall
+    let open = &s.embedded.as_ref().expect("tube").fractions.cell;
+    let m = s.material_fraction();
+    let mut best = (0.0f64, 0, 0);
+    for j in 0..ny {
+        for i in 0..nx {
+            let u = 0.5 * (s.vel.x[grid.fx(i, j, 0)] + s.vel.x[grid.fx(i + 1, j, 0)]);
+            let v = 0.5 * (s.vel.y[grid.fy(i, j, 0)] + s.vel.y[grid.fy(i, j + 1, 0)]);
+            let sp = u.hypot(v);
+            if open[grid.c(i, j, 0)] > 0.0 && sp > best.0 {
+                best = (sp, i, j);
+            }
+        }
+    }
+    let (sp, i, j) = best;
+    let id = grid.c(i, j, 0);
+    println!(
+        "fastest cell ({i}, {j}): {sp:.3e} m/s, m {:.3}, open {:.3}, at x {:.2} mm, y {:+.2} mm from the axis",
+        m[id],
+        open[id],
+        1e3 * (i as f64 + 0.5) * h,
+        1e3 * ((j as f64 + 0.5) * h - cy)
+    );
+    for j in 0..ny {
+        let row: String = (0..nx)
+            .map(|i| {
+                let id = grid.c(i, j, 0);
+                if open[id] <= 0.0 {
+                    "  #  ".to_string()
+                } else {
+                    format!("{:5.2}", m[id])
+                }
+            })
+            .collect();
+        if row.contains("0.") && !row.trim().is_empty() {
+            println!("row {j:3}: {row}");
+        }
+    }
+}

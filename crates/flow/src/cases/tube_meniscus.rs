@@ -1,0 +1,261 @@
+//! The meniscus in the capsule's tube, in cross-section: a 2-D circular lumen partly
+//! filled with liquid under gas, surface tension and a contact angle of 90 degrees on
+//! the embedded wall, gravity along -y. Below the axis the wall leans outwards, so a
+//! flat surface meets it at less than 90 degrees through the liquid; the surface bends
+//! down towards the wall until it meets it at 90 degrees, and the liquid it moves
+//! raises the level in the middle. That rise sets how deep a capsule in the tube sits in
+//! the liquid, and so its buoyancy and its normal load.
+//!
+//! Reference: the equilibrium surface of the Young-Laplace equation with hydrostatics,
+//! sigma kappa = (rho_l - rho_g) g (y - y0), written along the arc length s from the
+//! middle (z = 0, where the surface is level by symmetry):
+//!
+//!   dz/ds = cos(phi),  dy/ds = sin(phi),  dphi/ds = (y - y0) / l_c^2,
+//!
+//! l_c = sqrt(sigma / ((rho_l - rho_g) g)) the capillary length, shot from the middle
+//! to the wall, with two conditions: the surface meets the wall at 90 degrees (its
+//! tangent along the wall's radius there) and it holds the liquid area of the flat
+//! start. It is shot from the wall inwards (well conditioned), each condition met by
+//! bisection (the middle's level on the contact height, the area on y0).
+
+use crate::bodies::shapes::Shape;
+use crate::bodies::Body;
+use crate::grid::bc::Bc;
+use crate::grid::Grid;
+use crate::ns::{FlowError, Fluid, Solver};
+
+/// The equilibrium of [`tube_meniscus`]'s problem: the level in the middle and the
+/// height at which the surface meets the wall, both from the lumen's axis \[m\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeniscusEquilibrium {
+    /// The surface's height in the middle (z = 0).
+    pub centre: f64,
+    /// The surface's height where it meets the wall.
+    pub contact: f64,
+}
+
+/// One shot from the wall inwards: the surface leaves the wall of radius `r` at height
+/// `yc` along the wall's radius (90 degrees) and is followed towards the middle, where
+/// it must arrive level. Going inwards reverses the tangent, so the curvature equation
+/// changes sign: dphi/ds = -(y - y0) / l_c^2. Returns (the tangent's angle from the
+/// -z direction where it reaches z = 0, or where it turns back; the liquid area
+/// below the surface, both halves; the height there). Shot this way the problem is well conditioned on
+/// any lumen: from the middle the wall's meniscus is a mode growing like
+/// cosh(z / l_c).
+fn shoot(r: f64, lc: f64, y0: f64, yc: f64, ds: f64) -> (f64, f64, f64) {
+    let mut z = (r * r - yc * yc).max(0.0).sqrt();
+    let mut y = yc;
+    let mut phi = (-yc).atan2(-z);
+    let mut area = 0.0;
+    let f = |y: f64, phi: f64| (phi.cos(), phi.sin(), -(y - y0) / (lc * lc));
+    while z > 0.0 {
+        let (zp, yp) = (z, y);
+        let step = ds.min(z.max(1e-3 * ds) / phi.cos().abs().max(1e-3));
+        let k1 = f(y, phi);
+        let k2 = f(y + 0.5 * step * k1.1, phi + 0.5 * step * k1.2);
+        let k3 = f(y + 0.5 * step * k2.1, phi + 0.5 * step * k2.2);
+        let k4 = f(y + step * k3.1, phi + step * k3.2);
+        z += step / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        y += step / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        phi += step / 6.0 * (k1.2 + 2.0 * k2.2 + 2.0 * k3.2 + k4.2);
+        let (zm, ym) = (0.5 * (z.max(0.0) + zp), 0.5 * (y + yp));
+        area += (zp - z.max(0.0)) * (ym + (r * r - zm * zm).max(0.0).sqrt());
+        if phi.cos() >= 0.0 {
+            break;
+        }
+    }
+    (phi - std::f64::consts::PI, 2.0 * area, y)
+}
+
+/// The root of `f` in [lo, hi] by bisection on the sign of f (f(lo) and f(hi) of
+/// opposite signs).
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let below = f(lo) < 0.0;
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if (f(m) < 0.0) == below {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The equilibrium surface in a circular lumen of radius `r` \[m\] filled to the flat
+/// level `level` \[m\] from the axis (below it: -r < level < 0), capillary length `lc`
+/// \[m\], 90 degree contact angle (module documentation). Good for surfaces up to ~30
+/// l_c wide: beyond, round-off in the contact height grows like exp(z / l_c) along the
+/// shot.
+pub fn meniscus_equilibrium(r: f64, level: f64, lc: f64) -> MeniscusEquilibrium {
+    let a = (-level / r).acos();
+    let flat_area = r * r * (a - a.sin() * a.cos());
+    let ds = r.min(lc) * 1e-3;
+    // the contact height that arrives level in the middle: the wall's meniscus is at
+    // most 2 l_c sin(45 degrees) deep
+    let contact = |y0: f64| bisect(|yc| shoot(r, lc, y0, yc, ds).0, y0 - 1.5 * lc, y0);
+    let span = 0.25 * r.min(4.0 * lc);
+    let y0 = bisect(
+        |y0| shoot(r, lc, y0, contact(y0), ds).1 - flat_area,
+        level - span,
+        (level + span).min(0.0),
+    );
+    let yc = contact(y0);
+    let centre = shoot(r, lc, y0, yc, ds).2;
+    MeniscusEquilibrium {
+        centre,
+        contact: yc,
+    }
+}
+
+/// The result of [`tube_meniscus`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TubeMeniscus {
+    /// Cell size \[m\].
+    pub cell: f64,
+    /// The middle column's level rise over the run \[m\].
+    pub rise: f64,
+    /// The equilibrium's rise ([`meniscus_equilibrium`]) \[m\].
+    pub exact_rise: f64,
+    /// The largest face speed at the end \[m/s\] (the equilibrium is at rest).
+    pub u_max: f64,
+    /// The level's change over the last tenth of the run \[m\] (settled: near zero).
+    pub last_change: f64,
+    /// Relative change of the liquid volume.
+    pub volume_drift: f64,
+    /// Time steps taken.
+    pub steps: usize,
+}
+
+/// The capsule's tube in cross-section without the capsule (module documentation): a
+/// lumen of 12 mm radius filled to 5.5 mm below its axis (the baseline's coverage with
+/// the capsule on its 1 mm film) with the coupled CFD's liquid (1060 kg/m^3, 0.3 Pa s)
+/// under air (1.25 kg/m^3, 1.8e-5 Pa s), sigma = 0.07275 N/m, g = 9.81 m/s^2, implicit
+/// viscosity, the half section (a symmetry plane through the axis) on cells of `cell`
+/// \[m\], from the flat surface at rest to `t_end` \[s\].
+pub fn tube_meniscus(cell: f64, t_end: f64) -> Result<TubeMeniscus, FlowError> {
+    if !(cell > 0.0 && cell <= 2e-3) {
+        return Err(FlowError::Invalid {
+            what: "tube meniscus cell size [m]",
+            value: cell,
+            allowed: "in (0, 2e-3]",
+        });
+    }
+    let (r, depth, sigma, g0) = (12e-3, 5.5e-3, 0.07275, 9.81);
+    let liquid = Fluid {
+        rho: 1060.0,
+        mu: 0.3,
+    };
+    let air = Fluid {
+        rho: 1.25,
+        mu: 1.8e-5,
+    };
+    let h = cell;
+    let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
+    let ny = ((2.0 * r / h).ceil() as usize + 2).next_multiple_of(4);
+    let grid = Grid::new_2d(nx, ny, h);
+    let cy = 0.5 * ny as f64 * h;
+    let level = cy - depth;
+    let wall = Bc::Wall { velocity: [0.0; 3] };
+    let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
+    let mut s = Solver::new(grid, bc, liquid);
+    s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
+    s.fill_below(level);
+    s.set_surface_tension(sigma);
+    s.body = [0.0, -g0, 0.0];
+    s.control.implicit_viscosity = true;
+    s.set_embedded(
+        vec![Body {
+            shape: Shape::Tube {
+                centre: [0.0, cy, 0.0],
+                axis: 2,
+                radius: r,
+            },
+            velocity: [0.0; 3],
+        }],
+        5,
+    );
+    s.fill_below(level);
+    // the middle column's level: the lumen's floor averaged over the column, plus the
+    // column's liquid area over its width
+    let floor = (0..64)
+        .map(|q| {
+            let x = (q as f64 + 0.5) / 64.0 * h;
+            cy - (r * r - x * x).sqrt()
+        })
+        .sum::<f64>()
+        / 64.0;
+    let centre_level = |s: &Solver| {
+        let open = &s.embedded.as_ref().expect("the tube").fractions.cell;
+        let m = s.material_fraction();
+        floor
+            + h * (0..ny)
+                .map(|j| open[grid.c(0, j, 0)] * m[grid.c(0, j, 0)])
+                .sum::<f64>()
+    };
+    let volume = |s: &Solver| s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    let (l0, vol0) = (centre_level(&s), volume(&s));
+    let mut steps = 0;
+    let mut at_last_tenth = None;
+    while s.t < t_end * (1.0 - 1e-12) {
+        if at_last_tenth.is_none() && s.t >= 0.9 * t_end {
+            at_last_tenth = Some(centre_level(&s));
+        }
+        let dt = s.stable_dt().min(t_end - s.t);
+        s.step(dt)?;
+        steps += 1;
+    }
+    let l1 = centre_level(&s);
+    let lc = (sigma / ((liquid.rho - air.rho) * g0)).sqrt();
+    let eq = meniscus_equilibrium(r, -depth, lc);
+    Ok(TubeMeniscus {
+        cell,
+        rise: l1 - l0,
+        exact_rise: eq.centre + depth,
+        u_max: s.max_face_speed(),
+        last_change: l1 - at_last_tenth.unwrap_or(l0),
+        volume_drift: volume(&s) / vol0 - 1.0,
+        steps,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_equilibrium_meets_the_wall_at_90_degrees_and_keeps_the_area() {
+        // A lumen filled to its axis: the wall is vertical there, the flat surface is
+        // the equilibrium, no rise.
+        let e = meniscus_equilibrium(12e-3, -1e-9, 2.6e-3);
+        assert!((e.centre + 1e-9).abs() < 1e-7 && (e.contact + 1e-9).abs() < 1e-7, "{e:?}");
+        // A wide lumen (radius 20 l_c) below its axis. Far from the wall the surface
+        // is flat; the wall leans by psi from the vertical at the contact line, so the
+        // surface leaves it sloping by psi, and a 2-D meniscus's first integral gives its
+        // depth, 2 l_c sin(psi / 2), and the area between it and the far level, l_c^2
+        // sin(psi) (the vertical force balance). The liquid it moves is that area plus
+        // the wedge between the leaning wall and the far level above the contact line,
+        // dip^2 tan(psi) / 2, per side, spread over the surface's width (to first order
+        // in the rise).
+        let (r, lc, level) = (0.052, 2.6e-3, -0.02);
+        let e = meniscus_equilibrium(r, level, lc);
+        let psi = (-e.contact / r).asin();
+        let dip = 2.0 * lc * (0.5 * psi).sin();
+        assert!(((e.centre - e.contact) / dip - 1.0).abs() < 0.01, "{e:?}");
+        let moved = lc * lc * psi.sin() + 0.5 * dip * dip * psi.tan();
+        let rise = 2.0 * moved / (2.0 * (r * r - level * level).sqrt());
+        assert!(
+            ((e.centre - level) / rise - 1.0).abs() < 0.02,
+            "{e:?} against {rise}"
+        );
+    }
+
+    #[test]
+    fn the_tubes_meniscus_forms_and_conserves_the_liquid() {
+        // 1 mm cells, 0.3 s: the level rises towards the equilibrium's (0.355 mm)
+        let m = tube_meniscus(1e-3, 0.3).unwrap();
+        assert!(m.volume_drift.abs() < 1e-12, "{m:?}");
+        assert!((m.exact_rise - 3.55e-4).abs() < 2e-6, "{m:?}");
+        assert!(m.rise > 0.5 * m.exact_rise && m.rise < 1.05 * m.exact_rise, "{m:?}");
+    }
+}
