@@ -18,18 +18,19 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// The capsule benchmark (issue 15): the default case's CFD (3-D water/air with the
-/// tube and the capsule, half domain, the `[fluid.cfd]` defaults), the capsule towed at
+/// The capsule benchmark (issue 15): `case`'s CFD (`fluid.model` set to `cfd`; for the
+/// default case 3-D water/air with the tube and the capsule, half domain, the
+/// `[fluid.cfd]` defaults), the capsule towed at
 /// the baseline's speed scale (20 mm/s) for `couplings` coupling intervals after one to
 /// settle the start, timed on `threads` threads. Returns the line
 /// `bench capsule-3d threads=N cells=C steps=S cell-steps/s=R`.
-pub fn capsule_bench(threads: usize, couplings: usize) -> Result<String> {
+pub fn capsule_bench(case: &Case, threads: usize, couplings: usize) -> Result<String> {
     use capsule::fluid::{FluidModel, ShellMotion};
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     pool.install(|| -> Result<String> {
-        let case = Case::default().with_value("fluid.model", toml::Value::String("cfd".into()))?;
+        let case = case.with_value("fluid.model", toml::Value::String("cfd".into()))?;
         let (p, st) = coupling::from_case(&case)?;
         let mut f =
             coupling::CfdFluid::new(p, st).map_err(|e| anyhow::anyhow!("capsule bench: {e}"))?;
@@ -219,7 +220,7 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
     println!("scenario 2 sweep (25 cases):   median {:.4} s over {repeats} (target < 10 s); {:.1} cases/s", ms, 25.0 / ms);
     if flow {
         for threads in [1, 2] {
-            println!("{}", capsule_bench(threads, 20)?);
+            println!("{}", capsule_bench(&Case::default(), threads, 20)?);
         }
         for threads in [1, 2] {
             println!("{}", triad_bench(threads)?);
@@ -238,7 +239,7 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
 mod capsule_bench_tests {
     #[test]
     fn the_capsule_benchmark_prints_its_line() {
-        let l = super::capsule_bench(1, 2).unwrap();
+        let l = super::capsule_bench(&capsule::case::Case::default(), 1, 2).unwrap();
         let parts: Vec<&str> = l.split(' ').collect();
         assert_eq!(&parts[..2], &["bench", "capsule-3d"], "{l}");
         let field = |k: &str| -> f64 {

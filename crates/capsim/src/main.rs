@@ -137,6 +137,10 @@ enum Command {
         /// Thread counts of the capsule benchmark, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "1,2", value_parser = clap::value_parser!(u64).range(1..=1024))]
         threads: Vec<u64>,
+        /// Set a key of the capsule benchmark's case (repeatable; `fluid.model` is
+        /// always `cfd`): `--set fluid.cfd.cell=1e-3` times the 1 mm grid.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
 }
 
@@ -381,10 +385,15 @@ fn real_main(cli: Cli) -> Result<()> {
             capsule,
             couplings,
             threads,
+            set,
         } => {
             if capsule {
+                let case = load_case_with(None, &set)?;
                 for &n in &threads {
-                    println!("{}", bench::capsule_bench(n as usize, couplings as usize)?);
+                    println!(
+                        "{}",
+                        bench::capsule_bench(&case, n as usize, couplings as usize)?
+                    );
                 }
                 for threads in [1, 2] {
                     println!("{}", bench::triad_bench(threads)?);

@@ -22,7 +22,10 @@ fn main() {
     let level = cy - 5.5e-3;
     let wall = Bc::Wall { velocity: [0.0; 3] };
     let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
-    let liquid = Fluid { rho: 1060.0, mu: 0.3 };
+    let liquid = Fluid {
+        rho: 1060.0,
+        mu: 0.3,
+    };
     let air = Fluid {
         rho: 1.25,
         mu: 1.8e-5,
@@ -31,7 +34,11 @@ fn main() {
     s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
     s.fill_below(level);
     s.set_surface_tension(0.07275);
-    s.body = [0.0, -9.81, 0.0];
+    let g: f64 = std::env::var("G")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(9.81);
+    s.body = [0.0, -g, 0.0];
     s.control.implicit_viscosity = true;
     s.set_embedded(
         vec![Body {
@@ -57,7 +64,10 @@ fn main() {
     let centre_level = |s: &Solver| {
         let open = &s.embedded.as_ref().expect("tube").fractions.cell;
         let m = s.material_fraction();
-        floor + h * (0..ny).map(|j| open[grid.c(0, j, 0)] * m[grid.c(0, j, 0)]).sum::<f64>()
+        floor
+            + h * (0..ny)
+                .map(|j| open[grid.c(0, j, 0)] * m[grid.c(0, j, 0)])
+                .sum::<f64>()
     };
     let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     let l0 = centre_level(&s);

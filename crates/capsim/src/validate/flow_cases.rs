@@ -116,6 +116,7 @@ pub(super) fn flow_section(s: &mut Report, figs: &Path, quick: bool) -> Result<(
     sloshing_section(s, figs, quick)?;
     bodies_section(s, quick)?;
     embedded_contact_angle_section(s, quick)?;
+    tube_meniscus_section(s, quick)?;
     throughput_section(s, quick)?;
     Ok(())
 }

@@ -24,7 +24,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 16] = [
+pub const FLOW_CASES: [&str; 17] = [
     "multigrid",
     "throughput",
     "static-drop",
@@ -36,6 +36,7 @@ pub const FLOW_CASES: [&str; 16] = [
     "embedded-bodies",
     "confined-cylinder",
     "embedded-contact-angle",
+    "tube-meniscus",
     "coupled",
     "settling-sphere",
     "capsule-added-mass",
@@ -65,6 +66,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
         "dam-break" => dam_break_section(&mut s, quick)?,
         "embedded-bodies" => bodies_section(&mut s, quick)?,
         "embedded-contact-angle" => embedded_contact_angle_section(&mut s, quick)?,
+        "tube-meniscus" => tube_meniscus_section(&mut s, quick)?,
         "confined-cylinder" => confined_cylinder_section(&mut s, quick)?,
         "coupled" => coupled_section(&mut s, quick)?,
         "settling-sphere" => settling_section(&mut s, quick)?,

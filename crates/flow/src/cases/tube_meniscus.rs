@@ -35,43 +35,60 @@ pub struct MeniscusEquilibrium {
 }
 
 /// One shot from the wall inwards: the surface leaves the wall of radius `r` at height
-/// `yc` along the wall's radius (90 degrees) and is followed towards the middle, where
+/// `yc` at the contact angle `theta` \[rad\] (through the liquid; at 90 degrees along
+/// the wall's radius) and is followed towards the middle, where
 /// it must arrive level. Going inwards reverses the tangent, so the curvature equation
 /// changes sign: dphi/ds = -(y - y0) / l_c^2. Returns (the tangent's angle from the
 /// -z direction where it reaches z = 0, or where it turns back; the liquid area
 /// below the surface, both halves; the height there). Shot this way the problem is well conditioned on
 /// any lumen: from the middle the wall's meniscus is a mode growing like
 /// cosh(z / l_c).
-fn shoot(r: f64, lc: f64, y0: f64, yc: f64, ds: f64) -> (f64, f64, f64) {
-    let mut z = (r * r - yc * yc).max(0.0).sqrt();
-    let mut y = yc;
-    let mut phi = (-yc).atan2(-z);
-    let mut area = 0.0;
-    let f = |y: f64, phi: f64| (phi.cos(), phi.sin(), -(y - y0) / (lc * lc));
-    while z > 0.0 {
-        let (zp, yp) = (z, y);
-        let step = ds.min(z.max(1e-3 * ds) / phi.cos().abs().max(1e-3));
+fn shoot(r: f64, lc: f64, theta: f64, y0: f64, yc: f64, ds: f64) -> (f64, f64, f64) {
+    let zc = (r * r - yc * yc).max(0.0).sqrt();
+    let (mut z, mut y) = (zc, yc);
+    // the wall's inward radius, turned by theta - 90 degrees towards the wall above
+    let mut phi = (-yc).atan2(-z) - (theta - 0.5 * std::f64::consts::PI);
+    // the area under the surface, integrated with the shot (d under / ds = -y dz / ds;
+    // the last step, past z = 0, interpolated back to it)
+    let mut under = 0.0;
+    let f = |y: f64, phi: f64| (phi.cos(), phi.sin(), -(y - y0) / (lc * lc), -y * phi.cos());
+    loop {
+        let (zp, yp, up, pp) = (z, y, under, phi);
         let k1 = f(y, phi);
-        let k2 = f(y + 0.5 * step * k1.1, phi + 0.5 * step * k1.2);
-        let k3 = f(y + 0.5 * step * k2.1, phi + 0.5 * step * k2.2);
-        let k4 = f(y + step * k3.1, phi + step * k3.2);
-        z += step / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
-        y += step / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
-        phi += step / 6.0 * (k1.2 + 2.0 * k2.2 + 2.0 * k3.2 + k4.2);
-        let (zm, ym) = (0.5 * (z.max(0.0) + zp), 0.5 * (y + yp));
-        area += (zp - z.max(0.0)) * (ym + (r * r - zm * zm).max(0.0).sqrt());
-        if phi.cos() >= 0.0 {
+        let k2 = f(y + 0.5 * ds * k1.1, phi + 0.5 * ds * k1.2);
+        let k3 = f(y + 0.5 * ds * k2.1, phi + 0.5 * ds * k2.2);
+        let k4 = f(y + ds * k3.1, phi + ds * k3.2);
+        z += ds / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+        y += ds / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+        phi += ds / 6.0 * (k1.2 + 2.0 * k2.2 + 2.0 * k3.2 + k4.2);
+        under += ds / 6.0 * (k1.3 + 2.0 * k2.3 + 2.0 * k3.3 + k4.3);
+        if z <= 0.0 {
+            let w = zp / (zp - z);
+            y = yp + (y - yp) * w;
+            under = up + (under - up) * w;
+            phi = pp + (phi - pp) * w;
+            z = 0.0;
+        }
+        if z <= 0.0 || phi.cos() >= 0.0 {
             break;
         }
     }
+    // the lumen's floor under the surface's span, in closed form
+    let floor = -0.5 * (zc * (r * r - zc * zc).max(0.0).sqrt() + r * r * (zc / r).asin());
+    let area = under - floor;
     (phi - std::f64::consts::PI, 2.0 * area, y)
 }
 
 /// The root of `f` in [lo, hi] by bisection on the sign of f (f(lo) and f(hi) of
 /// opposite signs).
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+fn bisect(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    bisect_n(f, lo, hi, 48)
+}
+
+/// [`bisect`] with `n` halvings.
+fn bisect_n(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, n: usize) -> f64 {
     let below = f(lo) < 0.0;
-    for _ in 0..60 {
+    for _ in 0..n {
         let m = 0.5 * (lo + hi);
         if (f(m) < 0.0) == below {
             lo = m;
@@ -84,24 +101,33 @@ fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 
 /// The equilibrium surface in a circular lumen of radius `r` \[m\] filled to the flat
 /// level `level` \[m\] from the axis (below it: -r < level < 0), capillary length `lc`
-/// \[m\], 90 degree contact angle (module documentation). Good for surfaces up to ~30
-/// l_c wide: beyond, round-off in the contact height grows like exp(z / l_c) along the
-/// shot.
-pub fn meniscus_equilibrium(r: f64, level: f64, lc: f64) -> MeniscusEquilibrium {
+/// \[m\], contact angle `theta` \[degrees\] through the liquid (module documentation;
+/// good from 70 to 110 degrees on the tube's lumen at its level: there the contact
+/// height's bracket, 1.5 l_c about y0, and y0's, l_c / 2 about the level, hold one root;
+/// at 120 degrees they do not). Good for surfaces up to ~30 l_c wide: beyond, round-off in
+/// the contact height grows like exp(z / l_c) along the shot.
+pub fn meniscus_equilibrium(r: f64, level: f64, lc: f64, theta: f64) -> MeniscusEquilibrium {
+    let th = theta.to_radians();
     let a = (-level / r).acos();
     let flat_area = r * r * (a - a.sin() * a.cos());
-    let ds = r.min(lc) * 1e-3;
+    let ds = r.min(lc) * 1e-2;
     // the contact height that arrives level in the middle: the wall's meniscus is at
-    // most 2 l_c sin(45 degrees) deep
-    let contact = |y0: f64| bisect(|yc| shoot(r, lc, y0, yc, ds).0, y0 - 1.5 * lc, y0);
-    let span = 0.25 * r.min(4.0 * lc);
+    // most 2 l_c sin(45 degrees) deep (or high)
+    let contact = |y0: f64| {
+        let (lo, hi) = (
+            (y0 - 1.5 * lc).max(-0.999 * r),
+            (y0 + 1.5 * lc).min(0.999 * r),
+        );
+        bisect(|yc| shoot(r, lc, th, y0, yc, ds).0, lo, hi)
+    };
+    let span = 0.5 * lc.min(0.5 * r);
     let y0 = bisect(
-        |y0| shoot(r, lc, y0, contact(y0), ds).1 - flat_area,
+        |y0| shoot(r, lc, th, y0, contact(y0), ds).1 - flat_area,
         level - span,
         (level + span).min(0.0),
     );
     let yc = contact(y0);
-    let centre = shoot(r, lc, y0, yc, ds).2;
+    let centre = shoot(r, lc, th, y0, yc, ds).2;
     MeniscusEquilibrium {
         centre,
         contact: yc,
@@ -117,6 +143,9 @@ pub struct TubeMeniscus {
     pub rise: f64,
     /// The equilibrium's rise ([`meniscus_equilibrium`]) \[m\].
     pub exact_rise: f64,
+    /// The contact angle \[degrees\] whose equilibrium rises as the run did: the
+    /// angle the wall acts with (NaN outside 70-110 degrees).
+    pub apparent_angle: f64,
     /// The largest face speed at the end \[m/s\] (the equilibrium is at rest).
     pub u_max: f64,
     /// The level's change over the last tenth of the run \[m\] (settled: near zero).
@@ -207,11 +236,19 @@ pub fn tube_meniscus(cell: f64, t_end: f64) -> Result<TubeMeniscus, FlowError> {
     }
     let l1 = centre_level(&s);
     let lc = (sigma / ((liquid.rho - air.rho) * g0)).sqrt();
-    let eq = meniscus_equilibrium(r, -depth, lc);
+    let eq = meniscus_equilibrium(r, -depth, lc, 90.0);
+    let rise = l1 - l0;
+    let rise_at = |theta: f64| meniscus_equilibrium(r, -depth, lc, theta).centre + depth;
+    let apparent_angle = if (rise_at(70.0) - rise) * (rise_at(110.0) - rise) < 0.0 {
+        bisect_n(|t| rise_at(t) - rise, 70.0, 110.0, 16)
+    } else {
+        f64::NAN
+    };
     Ok(TubeMeniscus {
         cell,
-        rise: l1 - l0,
+        rise,
         exact_rise: eq.centre + depth,
+        apparent_angle,
         u_max: s.max_face_speed(),
         last_change: l1 - at_last_tenth.unwrap_or(l0),
         volume_drift: volume(&s) / vol0 - 1.0,
@@ -227,8 +264,11 @@ mod tests {
     fn the_equilibrium_meets_the_wall_at_90_degrees_and_keeps_the_area() {
         // A lumen filled to its axis: the wall is vertical there, the flat surface is
         // the equilibrium, no rise.
-        let e = meniscus_equilibrium(12e-3, -1e-9, 2.6e-3);
-        assert!((e.centre + 1e-9).abs() < 1e-7 && (e.contact + 1e-9).abs() < 1e-7, "{e:?}");
+        let e = meniscus_equilibrium(12e-3, -1e-9, 2.6e-3, 90.0);
+        assert!(
+            (e.centre + 1e-9).abs() < 1e-7 && (e.contact + 1e-9).abs() < 1e-7,
+            "{e:?}"
+        );
         // A wide lumen (radius 20 l_c) below its axis. Far from the wall the surface
         // is flat; the wall leans by psi from the vertical at the contact line, so the
         // surface leaves it sloping by psi, and a 2-D meniscus's first integral gives its
@@ -238,7 +278,7 @@ mod tests {
         // dip^2 tan(psi) / 2, per side, spread over the surface's width (to first order
         // in the rise).
         let (r, lc, level) = (0.052, 2.6e-3, -0.02);
-        let e = meniscus_equilibrium(r, level, lc);
+        let e = meniscus_equilibrium(r, level, lc, 90.0);
         let psi = (-e.contact / r).asin();
         let dip = 2.0 * lc * (0.5 * psi).sin();
         assert!(((e.centre - e.contact) / dip - 1.0).abs() < 0.01, "{e:?}");
@@ -248,14 +288,28 @@ mod tests {
             ((e.centre - level) / rise - 1.0).abs() < 0.02,
             "{e:?} against {rise}"
         );
+        // A wide lumen filled to its axis at 120 degrees: the meniscus is 2 l_c
+        // sin(psi / 2) deep with psi its slope at the wall, theta - 90 degrees plus the
+        // wall's lean where the contact line has come to rest.
+        let e = meniscus_equilibrium(0.052, -1e-9, lc, 120.0);
+        let psi = 30f64.to_radians() + (-e.contact / 0.052).asin();
+        let dip = 2.0 * lc * (0.5 * psi).sin();
+        assert!(
+            ((e.centre - e.contact) / dip - 1.0).abs() < 0.01,
+            "{e:?} against {dip}"
+        );
     }
 
     #[test]
     fn the_tubes_meniscus_forms_and_conserves_the_liquid() {
-        // 1 mm cells, 0.3 s: the level rises towards the equilibrium's (0.355 mm)
+        // 1 mm cells, 0.3 s: the level rises towards the equilibrium's (0.3555 mm from
+        // an independent shot from the middle, midpoint areas, Python, ds = 2 um)
         let m = tube_meniscus(1e-3, 0.3).unwrap();
         assert!(m.volume_drift.abs() < 1e-12, "{m:?}");
-        assert!((m.exact_rise - 3.55e-4).abs() < 2e-6, "{m:?}");
-        assert!(m.rise > 0.5 * m.exact_rise && m.rise < 1.05 * m.exact_rise, "{m:?}");
+        assert!((m.exact_rise / 3.555e-4 - 1.0).abs() < 5e-3, "{m:?}");
+        assert!(
+            m.rise > 0.5 * m.exact_rise && m.rise < 1.05 * m.exact_rise,
+            "{m:?}"
+        );
     }
 }
