@@ -156,29 +156,68 @@ impl FaceFields {
         [&mut self.x, &mut self.y, &mut self.z]
     }
 
+    /// Writes every face value into `flat` in [`FaceFields::values`]' order (components
+    /// in parallel); `flat` holds exactly that many.
+    pub fn copy_to_flat(&self, flat: &mut [f64]) {
+        use rayon::prelude::*;
+        let (nx, ny) = (self.x.len(), self.y.len());
+        let (fx, rest) = flat.split_at_mut(nx);
+        let (fy, fz) = rest.split_at_mut(ny);
+        [fx, fy, fz]
+            .into_par_iter()
+            .zip([&self.x, &self.y, &self.z])
+            .for_each(|(d, s)| d.copy_from_slice(s));
+    }
+
     /// Every face value, x faces first, then y, then z.
     pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
         self.x.iter().chain(&self.y).chain(&self.z).copied()
     }
 
     /// A copy of `src` in this field's storage (no allocation once it has held a field
-    /// of that shape; the derived `clone_from` would allocate).
+    /// of that shape; the derived `clone_from` would allocate). The three components
+    /// are copied in parallel (the step copies whole fields often).
     pub fn assign(&mut self, src: &FaceFields) {
-        for (d, s) in self.parts_mut().into_iter().zip([&src.x, &src.y, &src.z]) {
-            d.clear();
-            d.extend_from_slice(s);
-        }
+        use rayon::prelude::*;
+        self.parts_mut()
+            .into_par_iter()
+            .zip([&src.x, &src.y, &src.z])
+            .for_each(|(d, s)| {
+                d.clear();
+                d.extend_from_slice(s);
+            });
     }
 
-    /// `f(a, b)` face by face, shaped like `a`, in this field's storage.
-    pub fn assign_zip(&mut self, a: &FaceFields, b: &FaceFields, f: impl Fn(f64, f64) -> f64) {
-        for (o, (x, y)) in
-            self.parts_mut()
-                .into_iter()
-                .zip([(&a.x, &b.x), (&a.y, &b.y), (&a.z, &b.z)])
+    /// `f(a, b)` face by face, shaped like `a`, in this field's storage (components in
+    /// parallel).
+    pub fn assign_zip(
+        &mut self,
+        a: &FaceFields,
+        b: &FaceFields,
+        f: impl Fn(f64, f64) -> f64 + Sync,
+    ) {
+        use rayon::prelude::*;
+        self.parts_mut()
+            .into_par_iter()
+            .zip([(&a.x, &b.x), (&a.y, &b.y), (&a.z, &b.z)])
+            .for_each(|(o, (x, y))| {
+                o.clear();
+                o.extend(x.iter().zip(y).map(|(p, q)| f(*p, *q)));
+            });
+    }
+
+    /// Shaped like `like` (each component resized, zero-filled, only where its length
+    /// differs; the values of one that already has the shape are kept).
+    pub fn shape_like(&mut self, like: &FaceFields) {
+        for (c, l) in self
+            .parts_mut()
+            .into_iter()
+            .zip([&like.x, &like.y, &like.z])
         {
-            o.clear();
-            o.extend(x.iter().zip(y).map(|(p, q)| f(*p, *q)));
+            if c.len() != l.len() {
+                c.clear();
+                c.resize(l.len(), 0.0);
+            }
         }
     }
 
@@ -195,13 +234,17 @@ impl FaceFields {
     }
 
     /// The values of `flat` (x faces, then y, then z: [`FaceFields::values`]' order),
-    /// shaped like `like`, in this field's storage.
+    /// shaped like `like`, in this field's storage (components in parallel).
     pub fn assign_flat(&mut self, flat: &[f64], like: &FaceFields) {
         let (nx, ny) = (like.x.len(), like.y.len());
+        use rayon::prelude::*;
         let parts = [&flat[..nx], &flat[nx..nx + ny], &flat[nx + ny..]];
-        for (c, part) in self.parts_mut().into_iter().zip(parts) {
-            c.clear();
-            c.extend_from_slice(part);
-        }
+        self.parts_mut()
+            .into_par_iter()
+            .zip(parts)
+            .for_each(|(c, part)| {
+                c.clear();
+                c.extend_from_slice(part);
+            });
     }
 }

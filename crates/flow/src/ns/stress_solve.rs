@@ -64,7 +64,8 @@ impl Solver {
     ) {
         let n = self.n();
         let dims = self.dims();
-        for (a, p) in pv.iter_mut().enumerate().take(dims) {
+        // the components' paddings are independent: in parallel
+        pv.par_iter_mut().enumerate().take(dims).for_each(|(a, p)| {
             let (extent, direct) = self.padding_layout(bcs, a);
             p.refill_planned(
                 extent,
@@ -74,12 +75,18 @@ impl Solver {
                 &plans[a],
                 |side, v| bcs[side].tangential_ghost(a, v),
             );
-        }
+        });
         let pv = &pv[..dims];
-        out.fill_like(u, 0.0);
+        // (every face of the grid's components is written below, so the shape is all
+        // `out` needs, and the z faces of a 2-D grid are zeroed)
+        out.shape_like(u);
+        if dims < 3 {
+            out.z.fill(0.0);
+        }
         self.for_each_face(out, |a, idx, o| {
             let f = Self::fi(&n, a, idx);
             if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
+                *o = 0.0;
                 return;
             }
             let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
@@ -207,9 +214,7 @@ impl Solver {
             let OpBuffers { u, out: o, pv } = &mut *guard;
             u.assign_flat(q, w);
             self.apply_stress(u, &hom, true, rho, mus, plans, dt, pv, o);
-            for (d, s) in out.iter_mut().zip(o.values()) {
-                *d = s;
-            }
+            o.copy_to_flat(out);
         };
         let params = krylov::Params {
             tol: 1e-11,
