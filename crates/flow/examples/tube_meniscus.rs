@@ -2,8 +2,9 @@
 //! filled to 5.5 mm below its axis with the CFD's liquid (1060 kg/m^3, 0.3 Pa s) under
 //! air, surface tension 0.07275 N/m, a 90 degree contact angle on the wall, gravity 9.81.
 //! The flat start is not in equilibrium: the meniscus forms at the wall and the centre's
-//! level rises. `cargo run --release -p flow --example tube_meniscus CELL T_END`; prints
-//! the centre column's level and the largest speed against time.
+//! level rises. `[ANGLE0=A T0=T] cargo run --release -p flow --example tube_meniscus CELL
+//! T_END`; prints the centre column's level and the largest speed against time (with
+//! ANGLE0, the first T seconds at the angle A, then 90 degrees).
 use flow::{Bc, Body, Fluid, Grid, Shape, Solver};
 
 fn main() {
@@ -71,6 +72,14 @@ fn main() {
     };
     let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
     let l0 = centre_level(&s);
+    // env ANGLE0=A T0=T: first T seconds at the contact angle A (a deeper or shallower
+    // meniscus), then 90 degrees: the equilibrium approached from the other side
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    let (angle0, t0) = (env("ANGLE0"), env("T0").unwrap_or(0.0));
+    if let Some(a) = angle0 {
+        s.set_body_contact_angle(0, a)
+            .expect("an angle in (0, 180)");
+    }
     println!(
         "grid {nx} x {ny}, h {h:e} m; flat level {:+.4} mm from the axis, centre column {:+.4} mm",
         1e3 * (level - cy),
@@ -78,7 +87,17 @@ fn main() {
     );
     let mut next = 0.0;
     let mut steps = 0;
+    let mut switched = angle0.is_none();
     while s.t < t_end * (1.0 - 1e-12) {
+        if !switched && s.t >= t0 - 1e-12 {
+            s.set_body_contact_angle(0, 90.0).expect("90 degrees");
+            switched = true;
+            println!(
+                "t {:.4} s: the angle set to 90 degrees, rise {:+.4} mm",
+                s.t,
+                1e3 * (centre_level(&s) - l0)
+            );
+        }
         let dt = s.stable_dt().min(t_end - s.t);
         s.step(dt).expect("steps");
         steps += 1;
