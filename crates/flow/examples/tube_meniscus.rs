@@ -5,7 +5,7 @@
 //! level rises. `[ANGLE0=A T0=T] cargo run --release -p flow --example tube_meniscus CELL
 //! T_END`; prints the centre column's level and the largest speed against time (with
 //! ANGLE0, the first T seconds at the angle A, then 90 degrees).
-use flow::{Bc, Body, Fluid, Grid, Shape, Solver};
+use flow::cases::tube_meniscus::TubeSection;
 
 fn main() {
     let arg = |i: usize, d: f64| {
@@ -15,105 +15,69 @@ fn main() {
             .unwrap_or(d)
     };
     let (h, t_end) = (arg(1, 1e-3), arg(2, 0.2));
-    let r = 12e-3;
-    let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
-    let ny = ((2.0 * r / h).ceil() as usize + 2).next_multiple_of(4);
-    let grid = Grid::new_2d(nx, ny, h);
-    let cy = 0.5 * ny as f64 * h;
-    let level = cy - 5.5e-3;
-    let wall = Bc::Wall { velocity: [0.0; 3] };
-    let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
-    let liquid = Fluid {
-        rho: 1060.0,
-        mu: 0.3,
-    };
-    let air = Fluid {
-        rho: 1.25,
-        mu: 1.8e-5,
-    };
-    let mut s = Solver::new(grid, bc, liquid);
-    s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
-    s.fill_below(level);
-    s.set_surface_tension(0.07275);
-    let g: f64 = std::env::var("G")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(9.81);
-    s.body = [0.0, -g, 0.0];
-    s.control.implicit_viscosity = true;
-    s.set_embedded(
-        vec![Body {
-            shape: Shape::Tube {
-                centre: [0.0, cy, 0.0],
-                axis: 2,
-                radius: r,
-            },
-            velocity: [0.0; 3],
-        }],
-        5,
-    );
-    s.fill_below(level);
-    // the centre column's level: the lumen's floor averaged over the column, plus the
-    // column's liquid area over its width
-    let floor: f64 = (0..64)
-        .map(|q| {
-            let x = (q as f64 + 0.5) / 64.0 * h;
-            cy - (r * r - x * x).sqrt()
-        })
-        .sum::<f64>()
-        / 64.0;
-    let centre_level = |s: &Solver| {
-        let open = &s.embedded.as_ref().expect("tube").fractions.cell;
-        let m = s.material_fraction();
-        floor
-            + h * (0..ny)
-                .map(|j| open[grid.c(0, j, 0)] * m[grid.c(0, j, 0)])
-                .sum::<f64>()
-    };
-    let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
-    let l0 = centre_level(&s);
+    let mut sec = TubeSection::new(h).expect("a cell size in (0, 2 mm]");
+    if let Some(g) = std::env::var("G").ok().and_then(|v| v.parse::<f64>().ok()) {
+        sec.solver.body = [0.0, -g, 0.0];
+    }
+    let cy = sec.axis_y;
+    let level = sec.centre_level();
+    let grid = sec.solver.grid;
+    let (nx, ny) = (grid.nx, grid.ny);
+    let vol0 = sec
+        .solver
+        .two_phase
+        .as_ref()
+        .map_or(0.0, |t| t.vof.volume());
+    let l0 = level;
     // env ANGLE0=A T0=T: first T seconds at the contact angle A (a deeper or shallower
     // meniscus), then 90 degrees: the equilibrium approached from the other side
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
     let (angle0, t0) = (env("ANGLE0"), env("T0").unwrap_or(0.0));
     if let Some(a) = angle0 {
-        s.set_body_contact_angle(0, a)
+        sec.solver
+            .set_body_contact_angle(0, a)
             .expect("an angle in (0, 180)");
     }
     println!(
-        "grid {nx} x {ny}, h {h:e} m; flat level {:+.4} mm from the axis, centre column {:+.4} mm",
-        1e3 * (level - cy),
+        "grid {nx} x {ny}, h {h:e} m; the middle column's level {:+.4} mm from the axis",
         1e3 * (l0 - cy)
     );
     let mut next = 0.0;
     let mut steps = 0;
     let mut switched = angle0.is_none();
-    while s.t < t_end * (1.0 - 1e-12) {
-        if !switched && s.t >= t0 - 1e-12 {
-            s.set_body_contact_angle(0, 90.0).expect("90 degrees");
+    while sec.solver.t < t_end * (1.0 - 1e-12) {
+        if !switched && sec.solver.t >= t0 - 1e-12 {
+            sec.solver
+                .set_body_contact_angle(0, 90.0)
+                .expect("90 degrees");
             switched = true;
             println!(
                 "t {:.4} s: the angle set to 90 degrees, rise {:+.4} mm",
-                s.t,
-                1e3 * (centre_level(&s) - l0)
+                sec.solver.t,
+                1e3 * (sec.centre_level() - l0)
             );
         }
-        let dt = s.stable_dt().min(t_end - s.t);
-        s.step(dt).expect("steps");
+        let dt = sec.solver.stable_dt().min(t_end - sec.solver.t);
+        sec.solver.step(dt).expect("steps");
         steps += 1;
-        if s.t >= next - 1e-12 {
+        if sec.solver.t >= next - 1e-12 {
             next += t_end / 20.0;
-            let vol = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+            let vol = sec
+                .solver
+                .two_phase
+                .as_ref()
+                .map_or(0.0, |t| t.vof.volume());
             println!(
                 "t {:.4} s  centre level rise {:+.4} mm  max|u| {:.3e} m/s  volume drift {:.1e}  steps {steps}",
-                s.t,
-                1e3 * (centre_level(&s) - l0),
-                s.max_face_speed(),
+                sec.solver.t,
+                1e3 * (sec.centre_level() - l0),
+                sec.solver.max_face_speed(),
                 vol / vol0 - 1.0
             );
         }
     }
     // where the fastest face is, and the cells with liquid and gas near the wall
+    let s = &sec.solver;
     let open = &s.embedded.as_ref().expect("tube").fractions.cell;
     let m = s.material_fraction();
     let mut best = (0.0f64, 0, 0);

@@ -156,6 +156,99 @@ pub struct TubeMeniscus {
     pub steps: usize,
 }
 
+/// The lumen's radius \[m\], the start's depth below its axis \[m\], sigma \[N/m\] and
+/// g \[m/s^2\] of [`tube_meniscus`].
+const TUBE: (f64, f64, f64, f64) = (12e-3, 5.5e-3, 0.07275, 9.81);
+
+/// The liquid and the gas of [`tube_meniscus`] (the coupled CFD's).
+const FLUIDS: (Fluid, Fluid) = (
+    Fluid {
+        rho: 1060.0,
+        mu: 0.3,
+    },
+    Fluid {
+        rho: 1.25,
+        mu: 1.8e-5,
+    },
+);
+
+/// [`tube_meniscus`]'s solver at its flat start, with what measures its level.
+pub struct TubeSection {
+    /// The solver: the half section, the tube an embedded body (body 0).
+    pub solver: Solver,
+    /// The lumen's axis height on the grid \[m\].
+    pub axis_y: f64,
+    /// The lumen's floor averaged over the middle column \[m\].
+    floor: f64,
+}
+
+impl TubeSection {
+    /// The set-up on cells of `cell` \[m\] (module documentation).
+    pub fn new(cell: f64) -> Result<Self, FlowError> {
+        if !(cell > 0.0 && cell <= 2e-3) {
+            return Err(FlowError::Invalid {
+                what: "tube meniscus cell size [m]",
+                value: cell,
+                allowed: "in (0, 2e-3]",
+            });
+        }
+        let (r, depth, sigma, g0) = TUBE;
+        let (liquid, air) = FLUIDS;
+        let h = cell;
+        let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
+        let ny = ((2.0 * r / h).ceil() as usize + 2).next_multiple_of(4);
+        let grid = Grid::new_2d(nx, ny, h);
+        let cy = 0.5 * ny as f64 * h;
+        let level = cy - depth;
+        let wall = Bc::Wall { velocity: [0.0; 3] };
+        let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
+        let mut s = Solver::new(grid, bc, liquid);
+        s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
+        s.fill_below(level);
+        s.set_surface_tension(sigma);
+        s.body = [0.0, -g0, 0.0];
+        s.control.implicit_viscosity = true;
+        s.set_embedded(
+            vec![Body {
+                shape: Shape::Tube {
+                    centre: [0.0, cy, 0.0],
+                    axis: 2,
+                    radius: r,
+                },
+                velocity: [0.0; 3],
+            }],
+            5,
+        );
+        s.fill_below(level);
+        let floor = (0..64)
+            .map(|q| {
+                let x = (q as f64 + 0.5) / 64.0 * h;
+                cy - (r * r - x * x).sqrt()
+            })
+            .sum::<f64>()
+            / 64.0;
+        Ok(Self {
+            solver: s,
+            axis_y: cy,
+            floor,
+        })
+    }
+
+    /// The middle column's level \[m\]: the lumen's floor averaged over the column, plus
+    /// the column's liquid area over its width.
+    pub fn centre_level(&self) -> f64 {
+        let s = &self.solver;
+        let g = s.grid;
+        let open = &s.embedded.as_ref().expect("the tube").fractions.cell;
+        let m = s.material_fraction();
+        self.floor
+            + g.h
+                * (0..g.ny)
+                    .map(|j| open[g.c(0, j, 0)] * m[g.c(0, j, 0)])
+                    .sum::<f64>()
+    }
+}
+
 /// The capsule's tube in cross-section without the capsule (module documentation): a
 /// lumen of 12 mm radius filled to 5.5 mm below its axis (the baseline's coverage with
 /// the capsule on its 1 mm film) with the coupled CFD's liquid (1060 kg/m^3, 0.3 Pa s)
@@ -163,78 +256,24 @@ pub struct TubeMeniscus {
 /// viscosity, the half section (a symmetry plane through the axis) on cells of `cell`
 /// \[m\], from the flat surface at rest to `t_end` \[s\].
 pub fn tube_meniscus(cell: f64, t_end: f64) -> Result<TubeMeniscus, FlowError> {
-    if !(cell > 0.0 && cell <= 2e-3) {
-        return Err(FlowError::Invalid {
-            what: "tube meniscus cell size [m]",
-            value: cell,
-            allowed: "in (0, 2e-3]",
-        });
-    }
-    let (r, depth, sigma, g0) = (12e-3, 5.5e-3, 0.07275, 9.81);
-    let liquid = Fluid {
-        rho: 1060.0,
-        mu: 0.3,
-    };
-    let air = Fluid {
-        rho: 1.25,
-        mu: 1.8e-5,
-    };
-    let h = cell;
-    let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
-    let ny = ((2.0 * r / h).ceil() as usize + 2).next_multiple_of(4);
-    let grid = Grid::new_2d(nx, ny, h);
-    let cy = 0.5 * ny as f64 * h;
-    let level = cy - depth;
-    let wall = Bc::Wall { velocity: [0.0; 3] };
-    let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
-    let mut s = Solver::new(grid, bc, liquid);
-    s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
-    s.fill_below(level);
-    s.set_surface_tension(sigma);
-    s.body = [0.0, -g0, 0.0];
-    s.control.implicit_viscosity = true;
-    s.set_embedded(
-        vec![Body {
-            shape: Shape::Tube {
-                centre: [0.0, cy, 0.0],
-                axis: 2,
-                radius: r,
-            },
-            velocity: [0.0; 3],
-        }],
-        5,
-    );
-    s.fill_below(level);
-    // the middle column's level: the lumen's floor averaged over the column, plus the
-    // column's liquid area over its width
-    let floor = (0..64)
-        .map(|q| {
-            let x = (q as f64 + 0.5) / 64.0 * h;
-            cy - (r * r - x * x).sqrt()
-        })
-        .sum::<f64>()
-        / 64.0;
-    let centre_level = |s: &Solver| {
-        let open = &s.embedded.as_ref().expect("the tube").fractions.cell;
-        let m = s.material_fraction();
-        floor
-            + h * (0..ny)
-                .map(|j| open[grid.c(0, j, 0)] * m[grid.c(0, j, 0)])
-                .sum::<f64>()
-    };
+    let mut sec = TubeSection::new(cell)?;
+    let (r, depth, sigma, g0) = TUBE;
+    let (liquid, air) = FLUIDS;
+    let centre_level = |sec: &TubeSection| sec.centre_level();
     let volume = |s: &Solver| s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
-    let (l0, vol0) = (centre_level(&s), volume(&s));
+    let (l0, vol0) = (centre_level(&sec), volume(&sec.solver));
     let mut steps = 0;
     let mut at_last_tenth = None;
-    while s.t < t_end * (1.0 - 1e-12) {
-        if at_last_tenth.is_none() && s.t >= 0.9 * t_end {
-            at_last_tenth = Some(centre_level(&s));
+    while sec.solver.t < t_end * (1.0 - 1e-12) {
+        if at_last_tenth.is_none() && sec.solver.t >= 0.9 * t_end {
+            at_last_tenth = Some(centre_level(&sec));
         }
-        let dt = s.stable_dt().min(t_end - s.t);
-        s.step(dt)?;
+        let dt = sec.solver.stable_dt().min(t_end - sec.solver.t);
+        sec.solver.step(dt)?;
         steps += 1;
     }
-    let l1 = centre_level(&s);
+    let l1 = centre_level(&sec);
+    let s = &sec.solver;
     let lc = (sigma / ((liquid.rho - air.rho) * g0)).sqrt();
     let eq = meniscus_equilibrium(r, -depth, lc, 90.0);
     let rise = l1 - l0;
@@ -251,7 +290,7 @@ pub fn tube_meniscus(cell: f64, t_end: f64) -> Result<TubeMeniscus, FlowError> {
         apparent_angle,
         u_max: s.max_face_speed(),
         last_change: l1 - at_last_tenth.unwrap_or(l0),
-        volume_drift: volume(&s) / vol0 - 1.0,
+        volume_drift: volume(s) / vol0 - 1.0,
         steps,
     })
 }
