@@ -327,7 +327,8 @@ pub(super) fn confined_cylinder_section(s: &mut Report, quick: bool) -> Result<(
 
 /// The tube's meniscus in cross-section (`flow::cases::tube_meniscus`): the contact
 /// angle on a curved, leaning embedded wall at the capsule's density ratio, against the
-/// Young-Laplace equilibrium.
+/// Young-Laplace equilibrium, approached from the flat start (receding) and from a
+/// deeper meniscus (advancing).
 pub(super) fn tube_meniscus_section(s: &mut Report, quick: bool) -> Result<()> {
     use flow::cases::tube_meniscus::tube_meniscus;
     let _ = writeln!(
@@ -336,32 +337,47 @@ pub(super) fn tube_meniscus_section(s: &mut Report, quick: bool) -> Result<()> {
          The coupled CFD's tube without the capsule, in 2-D cross-section: a lumen of 12 mm radius filled to \
          5.5 mm below its axis (the baseline's level) with its liquid (1060 kg/m^3, 0.3 Pa s) under air \
          (1.25 kg/m^3, 1.8e-5 Pa s), sigma = 0.07275 N/m, g = 9.81 m/s^2, 90 degree contact angle, implicit \
-         viscosity, the half section; from the flat surface at rest. There the leaning wall meets the flat \
-         surface at 62.7 degrees through the liquid; the surface bends down to meet it at 90 degrees and \
-         the liquid it moves raises the middle. Reference: the equilibrium surface of sigma kappa = \
-         (rho_l - rho_g) g (y - y0) meeting the wall at 90 degrees with the start's liquid area, shot from \
-         the wall (`meniscus_equilibrium`; its limits checked in the tests: a wide lumen's first-order \
-         meniscus, a vertical wall at 120 degrees). The rise sets how deep a capsule in the tube sits, so \
-         its buoyancy and its normal load. Measured: the middle column's level rise; the apparent angle is \
-         the contact angle whose equilibrium rises as much. Target: the rise within 5 % at 0.25 mm (10.6 \
-         cells per capillary length, 2.645 mm).\n\n\
-         | cell [mm] | cells per l_c | t [s] | steps | rise [mm] | equilibrium [mm] | error | apparent angle [deg] | change over the last tenth [mm] | max abs(u) at the end [m/s] | volume drift | time |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+         viscosity, the half section. The leaning wall meets the flat start at 62.7 degrees through the \
+         liquid; the surface bends down to meet it at 90 degrees and the liquid it moves raises the \
+         middle. Two starts, as `embedded-contact-angle` brackets a contact line that a no-slip wall pins: \
+         the flat surface at rest (the coupled CFD's start: the contact line recedes) and the equilibrium \
+         at 110 degrees reached first (the same time at 110 degrees, then 90: it advances). Reference: the \
+         equilibrium surface of sigma kappa = (rho_l - rho_g) g (y - y0) meeting the wall at 90 degrees \
+         with the start's liquid area, shot from the wall (`meniscus_equilibrium`; its limits checked in \
+         the tests: a wide lumen's first-order meniscus, a vertical wall at 120 degrees). The rise sets \
+         how deep a capsule in the tube sits, so its buoyancy and its normal load. Measured: the middle \
+         column's level rise from the flat start; the apparent angle is the contact angle whose \
+         equilibrium rises as much. Target: from the flat start (the CFD's path) the rise within 5 % at \
+         0.25 mm (10.6 cells per capillary length, 2.645 mm).\n\n\
+         | cell [mm] | cells per l_c | start | t [s] | steps | rise [mm] | equilibrium [mm] | error | apparent angle [deg] | change over the last tenth [mm] | max abs(u) at the end [m/s] | volume drift | time |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let runs: &[(f64, f64)] = if quick {
-        &[(1e-3, 0.3)]
+    let runs: &[(f64, f64, Option<f64>)] = if quick {
+        &[(1e-3, 0.3, None)]
     } else {
-        &[(1e-3, 0.5), (5e-4, 0.5), (2.5e-4, 0.5)]
+        &[
+            (1e-3, 0.5, None),
+            (1e-3, 0.5, Some(110.0)),
+            (5e-4, 0.5, None),
+            (5e-4, 0.5, Some(110.0)),
+            (2.5e-4, 0.5, None),
+            (2.5e-4, 0.5, Some(110.0)),
+        ]
     };
     let mut worst_drift: f64 = 0.0;
-    let mut last = None;
-    for &(cell, t) in runs {
+    let mut judged = None;
+    for &(cell, t, start) in runs {
         let clock = std::time::Instant::now();
-        let m = tube_meniscus(cell, t)?;
+        let m = tube_meniscus(cell, t, start)?;
+        let from = match start {
+            None => "flat".to_string(),
+            Some(a) => format!("{a} deg"),
+        };
         let _ = writeln!(
             s,
-            "| {} | {:.1} | {t} | {} | {:.4} | {:.4} | {:+.1} % | {:.1} | {:+.1e} | {:.1e} | {:.1e} | {:.0} s |",
+            "| {} | {:.1} | {from} | {} | {} | {:.4} | {:.4} | {:+.1} % | {:.1} | {:+.1e} | {:.1e} | {:.1e} | {:.0} s |",
             cell * 1e3,
             2.645e-3 / cell,
+            if start.is_some() { format!("{t} + {t}") } else { format!("{t}") },
             m.steps,
             m.rise * 1e3,
             m.exact_rise * 1e3,
@@ -373,13 +389,15 @@ pub(super) fn tube_meniscus_section(s: &mut Report, quick: bool) -> Result<()> {
             clock.elapsed().as_secs_f64()
         );
         worst_drift = worst_drift.max(m.volume_drift.abs());
-        last = Some(m);
+        if start.is_none() {
+            judged = Some(m);
+        }
     }
     let _ = writeln!(s);
-    if let Some(m) = last {
+    if let Some(m) = judged {
         s.check(
             "tube-meniscus",
-            "abs(rise / equilibrium - 1), 0.25 mm cells",
+            "abs(rise / equilibrium - 1) from the flat start, 0.25 mm cells",
             (m.rise / m.exact_rise - 1.0).abs(),
             Target::AtMost(0.05),
             !quick,

@@ -139,7 +139,9 @@ pub fn meniscus_equilibrium(r: f64, level: f64, lc: f64, theta: f64) -> Meniscus
 pub struct TubeMeniscus {
     /// Cell size \[m\].
     pub cell: f64,
-    /// The middle column's level rise over the run \[m\].
+    /// The angle of the first part of the run \[degrees\] (None: from the flat start).
+    pub start_angle: Option<f64>,
+    /// The middle column's level rise from the flat start \[m\].
     pub rise: f64,
     /// The equilibrium's rise ([`meniscus_equilibrium`]) \[m\].
     pub exact_rise: f64,
@@ -152,7 +154,7 @@ pub struct TubeMeniscus {
     pub last_change: f64,
     /// Relative change of the liquid volume.
     pub volume_drift: f64,
-    /// Time steps taken.
+    /// Time steps taken (in the measured part).
     pub steps: usize,
 }
 
@@ -180,6 +182,8 @@ pub struct TubeSection {
     pub axis_y: f64,
     /// The lumen's floor averaged over the middle column \[m\].
     floor: f64,
+    /// The middle column's level at the flat start \[m\].
+    pub level_at_start: f64,
 }
 
 impl TubeSection {
@@ -227,11 +231,14 @@ impl TubeSection {
             })
             .sum::<f64>()
             / 64.0;
-        Ok(Self {
+        let mut sec = Self {
             solver: s,
             axis_y: cy,
             floor,
-        })
+            level_at_start: 0.0,
+        };
+        sec.level_at_start = sec.centre_level();
+        Ok(sec)
     }
 
     /// The middle column's level \[m\]: the lumen's floor averaged over the column, plus
@@ -254,18 +261,40 @@ impl TubeSection {
 /// the capsule on its 1 mm film) with the coupled CFD's liquid (1060 kg/m^3, 0.3 Pa s)
 /// under air (1.25 kg/m^3, 1.8e-5 Pa s), sigma = 0.07275 N/m, g = 9.81 m/s^2, implicit
 /// viscosity, the half section (a symmetry plane through the axis) on cells of `cell`
-/// \[m\], from the flat surface at rest to `t_end` \[s\].
-pub fn tube_meniscus(cell: f64, t_end: f64) -> Result<TubeMeniscus, FlowError> {
+/// \[m\], from the flat surface at rest to `t_end` \[s\]. With `start_angle` \[degrees\]
+/// the wall first acts at that angle for `t_end` (a deeper meniscus above 90 degrees),
+/// then at 90 degrees for `t_end` more, the run measured over the second part: the
+/// equilibrium approached by an advancing contact line instead of a receding one (a
+/// contact line next to a no-slip wall is numerically pinned, so the two bracket it).
+pub fn tube_meniscus(
+    cell: f64,
+    t_end: f64,
+    start_angle: Option<f64>,
+) -> Result<TubeMeniscus, FlowError> {
     let mut sec = TubeSection::new(cell)?;
+    let volume = |s: &Solver| s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    let vol0 = volume(&sec.solver);
+    let t_end = if let Some(a) = start_angle {
+        sec.solver.set_body_contact_angle(0, a)?;
+        while sec.solver.t < t_end * (1.0 - 1e-12) {
+            let dt = sec.solver.stable_dt().min(t_end - sec.solver.t);
+            sec.solver.step(dt)?;
+        }
+        sec.solver.set_body_contact_angle(0, 90.0)?;
+        2.0 * t_end
+    } else {
+        t_end
+    };
+    let t_begin = sec.solver.t;
+    let l_flat = sec.level_at_start;
     let (r, depth, sigma, g0) = TUBE;
     let (liquid, air) = FLUIDS;
     let centre_level = |sec: &TubeSection| sec.centre_level();
-    let volume = |s: &Solver| s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
-    let (l0, vol0) = (centre_level(&sec), volume(&sec.solver));
+    let l0 = l_flat;
     let mut steps = 0;
     let mut at_last_tenth = None;
     while sec.solver.t < t_end * (1.0 - 1e-12) {
-        if at_last_tenth.is_none() && sec.solver.t >= 0.9 * t_end {
+        if at_last_tenth.is_none() && sec.solver.t >= t_begin + 0.9 * (t_end - t_begin) {
             at_last_tenth = Some(centre_level(&sec));
         }
         let dt = sec.solver.stable_dt().min(t_end - sec.solver.t);
@@ -285,6 +314,7 @@ pub fn tube_meniscus(cell: f64, t_end: f64) -> Result<TubeMeniscus, FlowError> {
     };
     Ok(TubeMeniscus {
         cell,
+        start_angle,
         rise,
         exact_rise: eq.centre + depth,
         apparent_angle,
@@ -343,7 +373,7 @@ mod tests {
     fn the_tubes_meniscus_forms_and_conserves_the_liquid() {
         // 1 mm cells, 0.3 s: the level rises towards the equilibrium's (0.3555 mm from
         // an independent shot from the middle, midpoint areas, Python, ds = 2 um)
-        let m = tube_meniscus(1e-3, 0.3).unwrap();
+        let m = tube_meniscus(1e-3, 0.3, None).unwrap();
         assert!(m.volume_drift.abs() < 1e-12, "{m:?}");
         assert!((m.exact_rise / 3.555e-4 - 1.0).abs() < 5e-3, "{m:?}");
         assert!(
