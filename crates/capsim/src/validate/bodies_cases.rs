@@ -390,14 +390,17 @@ pub(super) fn tube_meniscus_section(s: &mut Report, quick: bool) -> Result<()> {
         );
         worst_drift = worst_drift.max(m.volume_drift.abs());
         if start.is_none() {
-            judged = Some(m);
+            judged = Some((cell, m));
         }
     }
     let _ = writeln!(s);
-    if let Some(m) = judged {
+    if let Some((cell, m)) = judged {
         s.check(
             "tube-meniscus",
-            "abs(rise / equilibrium - 1) from the flat start, 0.25 mm cells",
+            format!(
+                "abs(rise / equilibrium - 1) from the flat start, {} mm cells",
+                cell * 1e3
+            ),
             (m.rise / m.exact_rise - 1.0).abs(),
             Target::AtMost(0.05),
             !quick,
