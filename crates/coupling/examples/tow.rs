@@ -39,7 +39,7 @@ fn main() {
         f.stable_dt()
     );
     let vol0 = f.solver().two_phase.as_ref().map(|tp| tp.vof.volume());
-    let level0 = [0, g.nz / 2, g.nz - 1].map(|k| column_liquid(f.solver(), 1, k));
+    let level0 = [0, g.nz / 2, g.nz - 1].map(|k| f.solver().column_liquid(1, k));
     let settle: f64 = std::env::var("SETTLE")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -91,24 +91,9 @@ fn main() {
     for (k, l0) in [0, g.nz / 2, g.nz - 1].into_iter().zip(level0) {
         println!(
             "liquid column at the far end, z cell {k}: {:+.4e} m since the start",
-            column_liquid(f.solver(), 1, k) - l0
+            f.solver().column_liquid(1, k) - l0
         );
     }
-}
-
-/// The liquid height of the grid's column (i, k): the open parts' liquid summed over
-/// its cells, times the cell size \[m\].
-fn column_liquid(s: &flow::Solver, i: usize, k: usize) -> f64 {
-    let g = s.grid;
-    let open = s.embedded.as_ref().map(|e| &e.fractions.cell);
-    let m = s.material_fraction();
-    (0..g.ny)
-        .map(|j| {
-            let id = g.c(i, j, k);
-            open.map_or(1.0, |o| o[id]) * m[id]
-        })
-        .sum::<f64>()
-        * g.h
 }
 
 /// The largest cell speed in the air (c < 1e-3), in the liquid (c > 1 - 1e-3) and in

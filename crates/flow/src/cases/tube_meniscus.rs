@@ -244,16 +244,19 @@ impl TubeSection {
     /// The middle column's level \[m\]: the lumen's floor averaged over the column, plus
     /// the column's liquid area over its width.
     pub fn centre_level(&self) -> f64 {
-        let s = &self.solver;
-        let g = s.grid;
-        let open = &s.embedded.as_ref().expect("the tube").fractions.cell;
-        let m = s.material_fraction();
-        self.floor
-            + g.h
-                * (0..g.ny)
-                    .map(|j| open[g.c(0, j, 0)] * m[g.c(0, j, 0)])
-                    .sum::<f64>()
+        self.floor + self.solver.column_liquid(0, 0)
     }
+}
+
+/// Steps `s` at its stable step up to the time `t_end` \[s\]; returns the steps taken.
+fn run_to(s: &mut Solver, t_end: f64) -> Result<usize, FlowError> {
+    let mut steps = 0;
+    while s.t < t_end * (1.0 - 1e-12) {
+        let dt = s.stable_dt().min(t_end - s.t);
+        s.step(dt)?;
+        steps += 1;
+    }
+    Ok(steps)
 }
 
 /// The capsule's tube in cross-section without the capsule (module documentation): a
@@ -276,32 +279,29 @@ pub fn tube_meniscus(
     let vol0 = volume(&sec.solver);
     let t_end = if let Some(a) = start_angle {
         sec.solver.set_body_contact_angle(0, a)?;
-        while sec.solver.t < t_end * (1.0 - 1e-12) {
-            let dt = sec.solver.stable_dt().min(t_end - sec.solver.t);
-            sec.solver.step(dt)?;
-        }
+        run_to(&mut sec.solver, t_end)?;
         sec.solver.set_body_contact_angle(0, 90.0)?;
         2.0 * t_end
     } else {
         t_end
     };
-    let t_begin = sec.solver.t;
-    let l_flat = sec.level_at_start;
     let (r, depth, sigma, g0) = TUBE;
     let (liquid, air) = FLUIDS;
-    let centre_level = |sec: &TubeSection| sec.centre_level();
-    let l0 = l_flat;
+    let l0 = sec.level_at_start;
+    // the level a tenth of the measured part before its end (the first step there;
+    // settled if unchanged)
+    let t_last_tenth = sec.solver.t + 0.9 * (t_end - sec.solver.t);
     let mut steps = 0;
     let mut at_last_tenth = None;
     while sec.solver.t < t_end * (1.0 - 1e-12) {
-        if at_last_tenth.is_none() && sec.solver.t >= t_begin + 0.9 * (t_end - t_begin) {
-            at_last_tenth = Some(centre_level(&sec));
+        if at_last_tenth.is_none() && sec.solver.t >= t_last_tenth {
+            at_last_tenth = Some(sec.centre_level());
         }
         let dt = sec.solver.stable_dt().min(t_end - sec.solver.t);
         sec.solver.step(dt)?;
         steps += 1;
     }
-    let l1 = centre_level(&sec);
+    let l1 = sec.centre_level();
     let s = &sec.solver;
     let lc = (sigma / ((liquid.rho - air.rho) * g0)).sqrt();
     let eq = meniscus_equilibrium(r, -depth, lc, 90.0);

@@ -167,6 +167,24 @@ impl Solver {
         &self.material
     }
 
+    /// The liquid height of the grid's column (i, k) along y \[m\]: the fluid parts'
+    /// liquid ([`Solver::material_fraction`] times the open fraction) summed over the
+    /// column's cells, times the cell size. Zero for a single-phase run.
+    pub fn column_liquid(&self, i: usize, k: usize) -> f64 {
+        if self.material.is_empty() {
+            return 0.0;
+        }
+        let g = self.grid;
+        let open = self.embedded.as_ref().map(|e| &e.fractions.cell);
+        (0..g.ny)
+            .map(|j| {
+                let id = g.c(i, j, k);
+                open.map_or(1.0, |o| o[id]) * self.material[id]
+            })
+            .sum::<f64>()
+            * g.h
+    }
+
     /// Recomputes [`Solver::material_fraction`] in place.
     pub(crate) fn refresh_material(&mut self) {
         let mut out = std::mem::take(&mut self.material);
