@@ -8,6 +8,39 @@
 use super::padded::Padded;
 use super::{edge_viscosity, Solver};
 
+/// Most terms of a [`Stencil`]: u_a at the face and its 2 d neighbours, and four
+/// values of each other component.
+pub(super) const STENCIL_TERMS: usize = 15;
+
+/// The stress divergence at one face as a linear combination of velocity values
+/// ([`Solver::stress_stencil`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Stencil {
+    /// (component, offset from the face, coefficient) for the first `len` entries.
+    pub(super) terms: [(u8, [isize; 3], f64); STENCIL_TERMS],
+    /// Number of terms in use.
+    pub(super) len: usize,
+    /// The embedded walls' velocities' contribution.
+    pub(super) constant: f64,
+}
+
+impl Default for Stencil {
+    fn default() -> Self {
+        Self {
+            terms: [(0, [0; 3], 0.0); STENCIL_TERMS],
+            len: 0,
+            constant: 0.0,
+        }
+    }
+}
+
+impl Stencil {
+    fn push(&mut self, component: usize, offset: [isize; 3], coefficient: f64) {
+        self.terms[self.len] = (component as u8, offset, coefficient);
+        self.len += 1;
+    }
+}
+
 impl Solver {
     /// Divergence of the viscous stress mu (grad u + grad u^T), component a, face idx.
     /// Where the face's stencil crosses an embedded surface, the derivatives of u_a
@@ -64,7 +97,8 @@ impl Solver {
     }
 
     /// [`Solver::stress_divergence`] with its viscosities given
-    /// ([`Solver::face_viscosities`]).
+    /// ([`Solver::face_viscosities`]): the [`Stencil`] of
+    /// [`Solver::stress_stencil`] applied to `v`.
     pub(super) fn stress_divergence_with(
         &self,
         v: &[Padded],
@@ -73,22 +107,55 @@ impl Solver {
         idx: [isize; 3],
         homogeneous: bool,
     ) -> f64 {
+        let st = self.stress_stencil(mus, a, idx, homogeneous);
+        st.terms[..st.len]
+            .iter()
+            .fold(st.constant, |s, &(b, d, k)| {
+                s + k * v[b as usize].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]])
+            })
+    }
+
+    /// The stress divergence of component a at face idx as a linear stencil: the
+    /// coefficients of the velocity values it reads (component, offset from the face)
+    /// and the part that the embedded walls' velocities contribute (0 for the
+    /// `homogeneous` operator). With the spacings d+ and d- towards the neighbours
+    /// along each axis b (h, or theta h to a Shortley-Weller wall) and s_b = (d+ + d-)
+    /// / 2,
+    ///
+    ///   div tau_a = [2 mu_hi (u+ - u0) / d+ - 2 mu_lo (u0 - u-) / d-] / s_a
+    ///     + sum_{b != a} [mu_e+ ((u+ - u0) / d+ + (u_b(e_b) - u_b(e_b - e_a)) / h)
+    ///                   - mu_e- ((u0 - u-) / d- + (u_b(0) - u_b(-e_a)) / h)] / s_b,
+    ///
+    /// u+- the neighbours of u_a along b, or the wall's velocity where the stencil
+    /// crosses an embedded surface (the cross terms d u_b / d x_a keep their regular
+    /// differences). The one description of the operator that both its matrix-free
+    /// application and the implicit solve's assembled matrix use.
+    pub(super) fn stress_stencil(
+        &self,
+        mus: &[f64; 6],
+        a: usize,
+        idx: [isize; 3],
+        homogeneous: bool,
+    ) -> Stencil {
         let h = self.grid.h;
-        let ua = |d: [isize; 3]| v[a].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
         let mut e_a = [0isize; 3];
         e_a[a] = 1;
-        let u0 = ua([0; 3]);
-        // (gradient of u_a towards the + and - neighbour along b, half the spacing sum)
         let cross = self.embedded.as_ref().and_then(|e| {
             let n = self.n();
             let f = Self::fi(&n, a, [idx[0] as usize, idx[1] as usize, idx[2] as usize]);
             let slot = e.crossing_index[a][f];
             (slot != u32::MAX).then(|| (e, &e.crossings[slot as usize]))
         });
-        let one_sided = |b: usize| -> (f64, f64, f64) {
+        let mut st = Stencil::default();
+        // u_a's neighbours along b, weighted k+ / d+ and k- / d- over s_b; returns the
+        // centre's share and s_b
+        let sides = |st: &mut Stencil, b: usize, k: [f64; 2]| -> (f64, f64) {
             let mut e_b = [0isize; 3];
             e_b[b] = 1;
-            let mut side = [(ua(e_b), h), (ua([-e_b[0], -e_b[1], -e_b[2]]), h)];
+            let mut side = [
+                (Some(e_b), 0.0, h),
+                (Some([-e_b[0], -e_b[1], -e_b[2]]), 0.0, h),
+            ];
             if let Some((e, c)) = cross {
                 for (si, sd) in side.iter_mut().enumerate() {
                     let (theta, body) = c[2 * b + si];
@@ -98,34 +165,41 @@ impl Solver {
                         } else {
                             e.bodies[body].velocity[a]
                         };
-                        *sd = (wall, theta * h);
+                        *sd = (None, wall, theta * h);
                     }
                 }
             }
-            let ((up, dp), (um, dm)) = (side[0], side[1]);
-            ((up - u0) / dp, (u0 - um) / dm, 0.5 * (dp + dm))
+            let span = 0.5 * (side[0].2 + side[1].2);
+            let mut own = 0.0;
+            for ((d, wall, dist), k) in side.into_iter().zip(k) {
+                let w = k / (dist * span);
+                match d {
+                    Some(d) => st.push(a, d, w),
+                    None => st.constant += w * wall,
+                }
+                own -= w;
+            }
+            (own, span)
         };
         // normal stress: cells idx (high) and idx - e_a (low)
-        let (gp, gm, span) = one_sided(a);
-        let mut s = (2.0 * mus[0] * gp - 2.0 * mus[1] * gm) / span;
+        let (mut own, _) = sides(&mut st, a, [2.0 * mus[0], 2.0 * mus[1]]);
         let mut k = 2;
-        for b in 0..self.dims() {
-            if b == a {
-                continue;
-            }
+        for b in (0..self.dims()).filter(|&b| b != a) {
             let mut e_b = [0isize; 3];
             e_b[b] = 1;
-            let ub = |d: [isize; 3]| v[b].at([idx[0] + d[0], idx[1] + d[1], idx[2] + d[2]]);
-            let add = |x: [isize; 3], y: [isize; 3]| [x[0] + y[0], x[1] + y[1], x[2] + y[2]];
-            let neg = |x: [isize; 3]| [-x[0], -x[1], -x[2]];
             let (mu_hi, mu_lo) = (mus[k], mus[k + 1]);
             k += 2;
-            let (gp, gm, span) = one_sided(b);
-            let hi = gp + (ub(e_b) - ub(add(e_b, neg(e_a)))) / h;
-            let lo = gm + (ub([0; 3]) - ub(neg(e_a))) / h;
-            s += (mu_hi * hi - mu_lo * lo) / span;
+            let (o, span) = sides(&mut st, b, [mu_hi, mu_lo]);
+            own += o;
+            // the cross terms mu_e (d u_b / d x_a) at the two edges, over s_b
+            let (wh, wl) = (mu_hi / (h * span), mu_lo / (h * span));
+            st.push(b, e_b, wh);
+            st.push(b, [e_b[0] - e_a[0], e_b[1] - e_a[1], e_b[2] - e_a[2]], -wh);
+            st.push(b, [0; 3], -wl);
+            st.push(b, [-e_a[0], -e_a[1], -e_a[2]], wl);
         }
-        s
+        st.push(a, [0; 3], own);
+        st
     }
 
     /// Largest diagonal coefficient of the explicit stress operator over the unknown

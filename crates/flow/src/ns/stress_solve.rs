@@ -8,9 +8,13 @@
 //! make the operator non-symmetric. Without them the operator is symmetric positive
 //! definite (rho_f > 0, the stress term is -D^T mu D).
 //!
-//! The operator is applied matrix-free, several dozen times per step; its vectors and
-//! paddings live in a [`StressScratch`] kept by the solver, so that a step allocates
-//! nothing here once the first one has sized them.
+//! The Krylov solver applies the operator a dozen or more times per solve, so it is
+//! assembled once per solve from the stencil of [`Solver::stress_stencil`] (the same
+//! description the explicit step and the residual apply matrix-free): a fixed number
+//! of (column, coefficient) pairs per face, the boundary ghosts' rules folded into the
+//! coefficients. The vectors, paddings and the matrix live in a [`StressScratch`] kept
+//! by the solver, so that a step allocates nothing here once the first one has sized
+//! them.
 
 use super::padded::Padded;
 use super::{FlowError, Solver};
@@ -25,25 +29,37 @@ pub(crate) struct StressScratch {
     r: Vec<f64>,
     x: Vec<f64>,
     inv_d: Vec<f64>,
-    diag: FaceFields,
     res: FaceFields,
     /// Per component, per face: the viscosities of the stress operator
     /// ([`Solver::face_viscosities`]), fixed over a solve.
     mus: [Vec<[f64; 6]>; 3],
     /// Per component: where each ghost of its padding comes from ([`Padded::plan`]).
     plans: [Vec<(u32, u8)>; 3],
-    /// The operator's own buffers: it runs through `Fn` (the Krylov trait), hence
-    /// the lock (uncontended: one application at a time).
-    op: std::sync::Mutex<OpBuffers>,
+    /// The residual's padded components.
+    pv: [Padded; 3],
+    /// The homogeneous operator -div tau, assembled.
+    matrix: StressMatrix,
+    /// Per flat face: rho_f on the unknown faces, 0 elsewhere.
+    rho_rows: Vec<f64>,
 }
 
-/// One operator application's input (unflattened), output and padded components.
+/// The homogeneous stress divergence div tau on the flat face vector (x faces, then
+/// y, then z), `width` (column, coefficient) pairs per row (unused pairs: coefficient
+/// 0); rows that are not unknowns are empty.
 #[derive(Debug, Default)]
-struct OpBuffers {
-    u: FaceFields,
-    out: FaceFields,
-    pv: [Padded; 3],
+struct StressMatrix {
+    width: usize,
+    cols: Vec<u32>,
+    coefs: Vec<f64>,
+    /// Per row: whether the face is an unknown of the solve.
+    active: Vec<bool>,
+    /// Per row: the coefficient of the row's own value (0 on the rows that are not
+    /// unknowns).
+    diagonal: Vec<f64>,
 }
+
+/// Rows per task of the assembled operator's product.
+const ROWS_PER_TASK: usize = 4096;
 
 impl Solver {
     /// A(u) = rho_f u - dt div(tau(u)) on the unknown faces (0 elsewhere) into `out`,
@@ -99,17 +115,102 @@ impl Solver {
         });
     }
 
+    /// Assembles the homogeneous stress divergence into `m` for face vectors of the
+    /// component lengths `lens`: per unknown face the terms of its
+    /// [`Solver::stress_stencil`], each value's column where the padding would fetch it
+    /// ([`Solver::vel_source`]) and the ghost rule's sign of the homogeneous sides
+    /// (`hom`) folded into its coefficient.
+    fn assemble_stress(
+        &self,
+        mus: &[Vec<[f64; 6]>; 3],
+        hom: &[Bc; 6],
+        lens: [usize; 3],
+        m: &mut StressMatrix,
+    ) {
+        let n = self.n();
+        let dims = self.dims();
+        let width = if dims == 3 {
+            super::stress::STENCIL_TERMS
+        } else {
+            9
+        };
+        let offs = [0, lens[0], lens[0] + lens[1]];
+        let total = offs[2] + lens[2];
+        m.width = width;
+        m.cols.clear();
+        m.cols.resize(total * width, 0);
+        m.coefs.clear();
+        m.coefs.resize(total * width, 0.0);
+        m.active.clear();
+        m.active.resize(total, false);
+        m.diagonal.clear();
+        m.diagonal.resize(total, 0.0);
+        let mut cols: &mut [u32] = &mut m.cols;
+        let mut coefs: &mut [f64] = &mut m.coefs;
+        let mut active: &mut [bool] = &mut m.active;
+        let mut diagonal: &mut [f64] = &mut m.diagonal;
+        for (a, &len) in lens.iter().enumerate() {
+            let (c, rest_c) = std::mem::take(&mut cols).split_at_mut(len * width);
+            let (k, rest_k) = std::mem::take(&mut coefs).split_at_mut(len * width);
+            let (act, rest_a) = std::mem::take(&mut active).split_at_mut(len);
+            let (dg, rest_d) = std::mem::take(&mut diagonal).split_at_mut(len);
+            (cols, coefs, active, diagonal) = (rest_c, rest_k, rest_a, rest_d);
+            if a >= dims {
+                continue;
+            }
+            let mut nf = n;
+            nf[a] += 1;
+            c.par_chunks_mut(nf[0] * width)
+                .zip(k.par_chunks_mut(nf[0] * width))
+                .zip(act.par_chunks_mut(nf[0]))
+                .zip(dg.par_chunks_mut(nf[0]))
+                .with_min_len(crate::solve::par::min_rows(nf[0]))
+                .enumerate()
+                .for_each(|(row, (((cr, kr), ar), dr))| {
+                    let (j, kk) = (row % nf[1], row / nf[1]);
+                    for i in 0..nf[0] {
+                        let idx = [i, j, kk];
+                        let f = Self::fi(&n, a, idx);
+                        if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
+                            continue;
+                        }
+                        ar[i] = true;
+                        let ii = [i as isize, j as isize, kk as isize];
+                        let st = self.stress_stencil(&mus[a][f], a, ii, true);
+                        let (cc, kc) = (
+                            &mut cr[i * width..(i + 1) * width],
+                            &mut kr[i * width..(i + 1) * width],
+                        );
+                        for (t, &(b, d, coef)) in st.terms[..st.len].iter().enumerate() {
+                            let b = b as usize;
+                            let q = [ii[0] + d[0], ii[1] + d[1], ii[2] + d[2]];
+                            let (src, side) = self.vel_source(hom, b, q);
+                            let sign = side.map_or(1.0, |s| hom[s].tangential_ghost(b, 1.0));
+                            cc[t] = (offs[b] + src) as u32;
+                            kc[t] = sign * coef;
+                            if cc[t] as usize == offs[a] + f {
+                                dr[i] += kc[t];
+                            }
+                        }
+                    }
+                });
+        }
+    }
+
     /// Backward-Euler viscous step (see the module documentation): w becomes u.
-    /// Returns the Krylov iterations.
+    /// `same_viscosity`: mu, the bodies and the boundary conditions are those of the
+    /// previous call (the second stage of a step), so its assembled operator is
+    /// reused. Returns the Krylov iterations.
     pub(super) fn implicit_stress(
         &mut self,
         w: &mut FaceFields,
         rho: &FaceFields,
         mu: &Padded,
         dt: f64,
+        same_viscosity: bool,
     ) -> Result<usize, FlowError> {
         let mut sc = std::mem::take(&mut self.stress_scratch);
-        let out = self.implicit_stress_with(&mut sc, w, rho, mu, dt);
+        let out = self.implicit_stress_with(&mut sc, w, rho, mu, dt, same_viscosity);
         self.stress_scratch = sc;
         out
     }
@@ -121,100 +222,111 @@ impl Solver {
         rho: &FaceFields,
         mu: &Padded,
         dt: f64,
+        same_viscosity: bool,
     ) -> Result<usize, FlowError> {
         let n = self.n();
         let dims = self.dims();
-        let h2 = self.grid.h * self.grid.h;
         let hom = self.homogeneous_bc();
         let StressScratch {
             r,
             x,
             inv_d,
-            diag,
             res,
             mus,
             plans,
-            op: bufs,
+            pv,
+            matrix,
+            rho_rows,
         } = sc;
-        // the operator's viscosities, once for the whole solve
-        for (a, m) in mus.iter_mut().enumerate() {
-            m.clear();
-            if a < dims {
-                let mut nf = n;
-                nf[a] += 1;
-                m.resize(nf[0] * nf[1] * nf[2], [0.0; 6]);
-                m.par_chunks_mut(nf[0])
-                    .with_min_len(crate::solve::par::min_rows(nf[0]))
-                    .enumerate()
-                    .for_each(|(row, out)| {
-                        let (j, k) = (row % nf[1], row / nf[1]);
-                        for (i, o) in out.iter_mut().enumerate() {
-                            *o = self.face_viscosities(mu, a, [i as isize, j as isize, k as isize]);
-                        }
-                    });
+        // the operator's viscosities, the paddings' ghost sources and the assembled
+        // operator, once per step (both stages share mu)
+        if !same_viscosity || matrix.active.len() != w.x.len() + w.y.len() + w.z.len() {
+            for (a, m) in mus.iter_mut().enumerate() {
+                m.clear();
+                if a < dims {
+                    let mut nf = n;
+                    nf[a] += 1;
+                    m.resize(nf[0] * nf[1] * nf[2], [0.0; 6]);
+                    m.par_chunks_mut(nf[0])
+                        .with_min_len(crate::solve::par::min_rows(nf[0]))
+                        .enumerate()
+                        .for_each(|(row, out)| {
+                            let (j, k) = (row % nf[1], row / nf[1]);
+                            for (i, o) in out.iter_mut().enumerate() {
+                                *o = self.face_viscosities(
+                                    mu,
+                                    a,
+                                    [i as isize, j as isize, k as isize],
+                                );
+                            }
+                        });
+                }
             }
+            let mus = &*mus;
+            // the paddings' ghost sources (the same for the real and the homogeneous
+            // conditions: they differ in values, not in which sides are periodic)
+            for (a, plan) in plans.iter_mut().enumerate().take(dims) {
+                let (extent, direct) = self.padding_layout(&self.bc, a);
+                Padded::plan(
+                    extent,
+                    self.grid.is_2d(),
+                    direct,
+                    |q| self.vel_source(&self.bc, a, q),
+                    plan,
+                );
+            }
+            self.assemble_stress(mus, &hom, [w.x.len(), w.y.len(), w.z.len()], matrix);
         }
         let mus = &*mus;
-        // the paddings' ghost sources (the same for the real and the homogeneous
-        // conditions: they differ in values, not in which sides are periodic)
-        for (a, plan) in plans.iter_mut().enumerate().take(dims) {
-            let (extent, direct) = self.padding_layout(&self.bc, a);
-            Padded::plan(
-                extent,
-                self.grid.is_2d(),
-                direct,
-                |q| self.vel_source(&self.bc, a, q),
-                plan,
-            );
-        }
         let plans = &*plans;
         // r = rho w - A(w) = dt S(w) with the real boundary conditions
-        {
-            let b = bufs.get_mut().unwrap_or_else(|e| e.into_inner());
-            self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, &mut b.pv, res);
-        }
+        self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, pv, res);
         r.clear();
         r.extend(res.values().map(|v| -v));
-        // Jacobi: rho + dt mu_max-ish diagonal (2 mu per normal neighbour + mu per tangential)
-        let mu_face = |a: usize, idx: [usize; 3]| -> f64 {
-            let ii = [idx[0] as isize, idx[1] as isize, idx[2] as isize];
-            let mut lo = ii;
-            lo[a] -= 1;
-            0.5 * (mu.at(ii) + mu.at(lo))
-        };
-        diag.fill_like(w, 1.0);
-        self.for_each_face(diag, |a, idx, o| {
-            let f = Self::fi(&n, a, idx);
-            *o = Self::comp(rho, a)[f]
-                + dt * mu_face(a, idx) * (4.0 + 2.0 * (dims as f64 - 1.0)) / h2;
-        });
-        if let Some(e) = &self.embedded {
-            // the Shortley-Weller rows' own diagonal, the normal direction twice
-            self.for_each_face(diag, |a, idx, o| {
-                let f = Self::fi(&n, a, idx);
-                if let Some(sum) = e.wall_diagonal(a, f, 2.0) {
-                    *o = Self::comp(rho, a)[f] + dt * mu_face(a, idx) * sum;
-                }
-            });
-        }
+        // Jacobi on the operator's own diagonal, rho_f - dt (div tau)_ff
         inv_d.clear();
-        inv_d.extend(diag.values().map(|d| 1.0 / d));
+        inv_d.extend(
+            rho.values()
+                .zip(matrix.diagonal.iter().zip(&matrix.active))
+                .map(|(r, (d, &on))| if on { 1.0 / (r - dt * d) } else { 1.0 }),
+        );
         let bnorm = w
             .values()
             .zip(rho.values())
-            .zip(diag.values())
-            .map(|((u, r), d)| if d > 0.0 { (u * r).powi(2) } else { 0.0 })
+            .map(|(u, r)| (u * r).powi(2))
             .sum::<f64>()
             .sqrt()
             .max(r.iter().map(|a| a * a).sum::<f64>().sqrt())
             .max(1e-300);
-        let bufs = &*bufs; // shared: the operator is `Fn`
+        rho_rows.clear();
+        rho_rows.extend(
+            rho.values()
+                .zip(&matrix.active)
+                .map(|(r, &on)| if on { r } else { 0.0 }),
+        );
+        let (width, cols, coefs, active) =
+            (matrix.width, &matrix.cols, &matrix.coefs, &matrix.active);
+        let rho_rows = &*rho_rows;
+        // A(q) = rho_f q - dt div tau(q) on the unknown faces, 0 elsewhere
         let op = |q: &[f64], out: &mut [f64]| {
-            let mut guard = bufs.lock().unwrap_or_else(|e| e.into_inner());
-            let OpBuffers { u, out: o, pv } = &mut *guard;
-            u.assign_flat(q, w);
-            self.apply_stress(u, &hom, true, rho, mus, plans, dt, pv, o);
-            o.copy_to_flat(out);
+            out.par_chunks_mut(ROWS_PER_TASK)
+                .enumerate()
+                .for_each(|(task, o)| {
+                    let first = task * ROWS_PER_TASK;
+                    for (r, y) in o.iter_mut().enumerate() {
+                        let row = first + r;
+                        if !active[row] {
+                            *y = 0.0;
+                            continue;
+                        }
+                        let base = row * width;
+                        let s = cols[base..base + width]
+                            .iter()
+                            .zip(&coefs[base..base + width])
+                            .fold(0.0, |s, (&c, &k)| s + k * q[c as usize]);
+                        *y = rho_rows[row] * q[row] - dt * s;
+                    }
+                });
         };
         let params = krylov::Params {
             tol: 1e-11,
@@ -237,5 +349,148 @@ impl Solver {
             }
         }
         Ok(it)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bodies::{shapes::Shape, Body};
+    use crate::{Fluid, Grid};
+
+    /// The assembled operator is the matrix-free one: on pseudo-random vectors both give
+    /// rho q - dt div tau(q) to round-off, with a variable viscosity, an embedded ball
+    /// (Shortley-Weller rows), periodic, moving-wall, symmetry and pool sides, on both
+    /// grid kinds.
+    #[test]
+    fn assembled_stress_operator_equals_the_matrix_free_one() {
+        let wall = |v: f64| Bc::Wall {
+            velocity: [v, -0.5 * v, 0.25 * v],
+        };
+        for g in [Grid::new_3d(10, 8, 6, 0.1), Grid::new_2d(12, 8, 0.1)] {
+            for periodic_x in [false, true] {
+                let mut bc = [
+                    wall(0.3),
+                    wall(-0.2),
+                    Bc::Symmetry,
+                    wall(1.0),
+                    wall(0.5),
+                    wall(0.7),
+                ];
+                if periodic_x {
+                    bc[0] = Bc::Periodic;
+                    bc[1] = Bc::Periodic;
+                } else {
+                    bc[1] = Bc::Pool {
+                        velocity: [0.1, 0.0, 0.0],
+                        surface: 0.4,
+                    };
+                }
+                let liquid = Fluid {
+                    rho: 1000.0,
+                    mu: 0.3,
+                };
+                let gas = Fluid {
+                    rho: 1.2,
+                    mu: 1.8e-5,
+                };
+                let mut s = Solver::new(g, bc, liquid);
+                let c = (0..g.nx * g.ny * g.nz)
+                    .map(|i| {
+                        if (i / g.nx) % g.ny < g.ny / 2 {
+                            1.0
+                        } else {
+                            0.3
+                        }
+                    })
+                    .collect();
+                s.set_two_phase(c, liquid, gas);
+                let centre = [0.52, 0.41, 0.3];
+                s.set_embedded(
+                    vec![Body {
+                        shape: Shape::Sphere {
+                            centre,
+                            radius: 0.23,
+                        },
+                        velocity: [0.2, -0.1, 0.05],
+                    }],
+                    3,
+                );
+                let tp = s.two_phase.as_ref().unwrap();
+                let mu_cells: Vec<f64> = s
+                    .material_fraction()
+                    .iter()
+                    .map(|&x| tp.viscosity(x))
+                    .collect();
+                let mu = Padded::new(s.n(), g.is_2d(), |q| s.cell_at(&mu_cells, q));
+                let dims = s.dims();
+                let n = s.n();
+                let mut mus: [Vec<[f64; 6]>; 3] = Default::default();
+                let mut plans: [Vec<(u32, u8)>; 3] = Default::default();
+                for a in 0..dims {
+                    let mut nf = n;
+                    nf[a] += 1;
+                    for f in 0..nf[0] * nf[1] * nf[2] {
+                        let (i, j, k) = (f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1]));
+                        mus[a].push(s.face_viscosities(
+                            &mu,
+                            a,
+                            [i as isize, j as isize, k as isize],
+                        ));
+                    }
+                    let (extent, direct) = s.padding_layout(&s.bc, a);
+                    Padded::plan(
+                        extent,
+                        g.is_2d(),
+                        direct,
+                        |q| s.vel_source(&s.bc, a, q),
+                        &mut plans[a],
+                    );
+                }
+                let hom = s.homogeneous_bc();
+                let mut rho = FaceFields::filled(&g, 0.0);
+                let mut q = FaceFields::filled(&g, 0.0);
+                let mut i = 0;
+                for (r, x) in [&mut rho.x, &mut rho.y, &mut rho.z]
+                    .into_iter()
+                    .zip([&mut q.x, &mut q.y, &mut q.z])
+                {
+                    for (r, x) in r.iter_mut().zip(x.iter_mut()) {
+                        *r = 1.0 + ((i * 104729) % 997) as f64;
+                        *x = ((i * 7919) % 1009) as f64 / 1009.0 - 0.5;
+                        i += 1;
+                    }
+                }
+                let dt = 1e-3;
+                let (mut pv, mut want) = (Default::default(), FaceFields::default());
+                s.apply_stress(&q, &hom, true, &rho, &mus, &plans, dt, &mut pv, &mut want);
+                let lens = [q.x.len(), q.y.len(), q.z.len()];
+                let mut m = StressMatrix::default();
+                s.assemble_stress(&mus, &hom, lens, &mut m);
+                let flat: Vec<f64> = q.values().collect();
+                let rho_flat: Vec<f64> = rho.values().collect();
+                let scale = want.values().map(f64::abs).fold(0.0, f64::max);
+                let mut rows = 0;
+                for (row, w) in want.values().enumerate() {
+                    let base = row * m.width;
+                    let mut got = if m.active[row] {
+                        rho_flat[row] * flat[row]
+                    } else {
+                        0.0
+                    };
+                    let st: f64 = (0..m.width)
+                        .map(|t| m.coefs[base + t] * flat[m.cols[base + t] as usize])
+                        .sum();
+                    got -= dt * st;
+                    rows += usize::from(m.active[row]);
+                    assert!(
+                        (got - w).abs() <= 1e-12 * scale,
+                        "row {row}: assembled {got}, matrix-free {w} (2-D {}, periodic x {periodic_x})",
+                        g.is_2d()
+                    );
+                }
+                assert!(rows > lens[0], "the solve has unknowns in every component");
+            }
+        }
     }
 }

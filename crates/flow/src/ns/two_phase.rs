@@ -426,7 +426,7 @@ impl Solver {
         self.subtract_gradient(v1, &self.p, dt);
         self.apply_normal_bc_to(v1);
         if self.control.implicit_viscosity {
-            self.implicit_stress(v1, rho1, &mat.pmu, dt)?;
+            self.implicit_stress(v1, rho1, &mat.pmu, dt, false)?;
             self.apply_normal_bc_to(v1);
         }
         p_saved.clear();
@@ -447,7 +447,7 @@ impl Solver {
         self.subtract_gradient(v, &self.p, dt);
         self.apply_normal_bc_to(v);
         if self.control.implicit_viscosity {
-            self.implicit_stress(v, rho1, &mat.pmu, dt)?;
+            self.implicit_stress(v, rho1, &mat.pmu, dt, true)?;
             self.apply_normal_bc_to(v);
         }
         self.project(v, dt)?;
