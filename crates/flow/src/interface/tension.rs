@@ -497,7 +497,7 @@ pub(crate) fn curvature_into(
 
 /// -div(grad c~ / |grad c~|) of the (1-2-1)-smoothed fraction c~, per h.
 fn smoothed_curvature(f: &Fractions, i: [isize; 3], dim: usize) -> f64 {
-    let smooth = |q: [isize; 3]| -> f64 {
+    let smooth_at = |q: [isize; 3]| -> f64 {
         let mut s = 0.0;
         let mut w = 0.0;
         let zr: &[isize] = if dim == 3 { &[-1, 0, 1] } else { &[0] };
@@ -515,6 +515,17 @@ fn smoothed_curvature(f: &Fractions, i: [isize; 3], dim: usize) -> f64 {
             }
         }
         s / w
+    };
+    // the normals below read c~ at the 19 cells of the 3^d block that differ from i in
+    // at most two indices, most of them several times: each is smoothed once
+    let mut cache = [f64::NAN; 27];
+    let mut smooth = |q: [isize; 3]| -> f64 {
+        let slot = (q[0] - i[0] + 1) + 3 * (q[1] - i[1] + 1) + 9 * (q[2] - i[2] + 1);
+        let v = &mut cache[slot as usize];
+        if v.is_nan() {
+            *v = smooth_at(q);
+        }
+        *v
     };
     // unit normal on the faces of cell i, then its divergence
     let mut div = 0.0;
