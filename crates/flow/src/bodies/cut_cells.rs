@@ -79,8 +79,16 @@ pub struct Embedded {
     pub(crate) near_solid: Vec<bool>,
     /// Where in each cut cell its open volume lies.
     pub(crate) open_profiles: OpenProfiles,
+    /// Per surface piece and velocity component: the fluid faces that the wall
+    /// gradient's fit reads and their distances from the piece's body in cells
+    /// (`Solver::body_forces`); found on first use, fixed with the geometry.
+    pub(crate) wall_fit: std::sync::OnceLock<Vec<WallFit>>,
     grid: Grid,
 }
+
+/// One surface piece's wall-gradient fit: per velocity component, (face, wall
+/// distance / h) of the faces it uses, in the order of the fit's sums.
+pub(crate) type WallFit = [Vec<(u32, f64)>; 3];
 
 /// Cells within `w` cells (Chebyshev distance, z only in 3-D) of a cell whose fluid
 /// fraction is below one.
@@ -204,6 +212,7 @@ impl Embedded {
             wetting: crate::bodies::wetting_band::WettingBand::default(),
             near_solid: Vec::new(),
             open_profiles,
+            wall_fit: std::sync::OnceLock::new(),
             grid: *grid,
         };
         e.near_solid = near_solid(grid, &e.fractions.cell, 2);

@@ -4,7 +4,7 @@
 //! is [`crate::bodies::cut_cells`].
 
 use super::{Advection, Solver};
-use crate::bodies::cut_cells::{face_centre, interpolate, solve_dense, Embedded, Piece};
+use crate::bodies::cut_cells::{face_centre, interpolate, solve_dense, Embedded, Piece, WallFit};
 use crate::grid::bc::Bc;
 
 /// Forces on one body and its surface-pressure statistics.
@@ -369,23 +369,50 @@ impl Solver {
     /// u - u_wall = c1 d + c2 d^2 + c3 d^3; du/dn = c1. (A polynomial in the wall
     /// distance, third order for the normal profile; the tangential variation
     /// averages out over the neighbourhood to first order.)
-    fn wall_gradient(&self, e: &Embedded, p: &Piece) -> [f64; 3] {
+    fn wall_gradient(&self, e: &Embedded, p: &Piece, fit: &WallFit) -> [f64; 3] {
+        let dims = if self.grid.is_2d() { 2 } else { 3 };
+        let wall = e.bodies[p.body].velocity;
+        let mut out = [0.0; 3];
+        for (a, oa) in out.iter_mut().enumerate().take(dims) {
+            let comp = Self::comp(&self.vel, a);
+            // normal equations of u - u_wall = sum_m c_m d^m, m = 1..=3
+            let mut mat = [[0.0f64; 3]; 3];
+            let mut rhs = [0.0f64; 3];
+            for &(f, d) in &fit[a] {
+                let du = comp[f as usize] - wall[a];
+                let phi = [d, d * d, d * d * d];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        mat[r][c] += phi[r] * phi[c];
+                    }
+                    rhs[r] += phi[r] * du;
+                }
+            }
+            *oa = if fit[a].len() >= 3 {
+                solve_dense(mat, rhs, 3).map_or(0.0, |c| c[0] / self.grid.h)
+            } else if mat[0][0] > 0.0 {
+                rhs[0] / mat[0][0] / self.grid.h
+            } else {
+                0.0
+            };
+        }
+        out
+    }
+
+    /// The faces of [`Solver::wall_gradient`]'s fit at piece p: per component, the
+    /// faces of that component within the 6^d block i - 2 ..= i + 3 about the piece's
+    /// cell whose centres lie in the fluid at wall distance d in (0, 3h], with d / h.
+    fn wall_fit(&self, e: &Embedded, p: &Piece) -> WallFit {
         let g = self.grid;
         let dims = if g.is_2d() { 2 } else { 3 };
         let n = [g.nx, g.ny, g.nz];
         let id = p.cell;
         let idx = [id % n[0], (id / n[0]) % n[1], id / (n[0] * n[1])];
-        let wall = e.bodies[p.body].velocity;
         let two_d = g.is_2d();
-        let mut out = [0.0; 3];
-        for (a, oa) in out.iter_mut().enumerate().take(dims) {
+        let mut out: WallFit = Default::default();
+        for (a, fit) in out.iter_mut().enumerate().take(dims) {
             let mut nf = n;
             nf[a] += 1;
-            let comp = Self::comp(&self.vel, a);
-            // normal equations of u - u_wall = sum_m c_m d^m, m = 1..=3
-            let mut mat = [[0.0f64; 3]; 3];
-            let mut rhs = [0.0f64; 3];
-            let mut count = 0usize;
             let range = |b: usize| -> std::ops::RangeInclusive<isize> {
                 if b < dims {
                     -2..=3
@@ -414,25 +441,10 @@ impl Solver {
                         if d <= 0.0 || d > 3.0 {
                             continue;
                         }
-                        let du = comp[f] - wall[a];
-                        let phi = [d, d * d, d * d * d];
-                        for r in 0..3 {
-                            for c in 0..3 {
-                                mat[r][c] += phi[r] * phi[c];
-                            }
-                            rhs[r] += phi[r] * du;
-                        }
-                        count += 1;
+                        fit.push((f as u32, d));
                     }
                 }
             }
-            *oa = if count >= 3 {
-                solve_dense(mat, rhs, 3).map_or(0.0, |c| c[0] / g.h)
-            } else if mat[0][0] > 0.0 {
-                rhs[0] / mat[0][0] / g.h
-            } else {
-                0.0
-            };
         }
         out
     }
@@ -458,11 +470,15 @@ impl Solver {
             Some(tp) => tp.viscosity(material[id]),
             None => self.fluid.mu,
         };
-        for p in &e.pieces {
+        let fits = e.wall_fit.get_or_init(|| {
+            use rayon::prelude::*;
+            e.pieces.par_iter().map(|p| self.wall_fit(e, p)).collect()
+        });
+        for (p, fit) in e.pieces.iter().zip(fits) {
             let id = p.cell;
             let pb = self.piece_pressure(p, active);
             let mag = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let dudn = self.wall_gradient(e, p);
+            let dudn = self.wall_gradient(e, p, fit);
             let mu = mu_at(id);
             let b = &mut out[p.body];
             let mut f = [0.0; 3];
