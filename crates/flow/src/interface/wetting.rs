@@ -86,6 +86,36 @@ pub(crate) struct WettingScratch {
     open_part: Vec<f64>,
     /// The neighbourhood within RADIUS, nearest first (see `nearest_contact`).
     offsets: Vec<[isize; 3]>,
+    /// Per cell: whether a contact line's cell lies within RADIUS (Chebyshev), and the
+    /// dilation's intermediate.
+    near_contact: Vec<bool>,
+    dilated: Vec<bool>,
+}
+
+/// `out[q]`: whether `mark` holds at a cell within `r` cells of q along every axis (z only
+/// in 3-D): a box dilation, done axis by axis (`tmp` holds the passes in between).
+fn dilate(
+    grid: &Grid,
+    r: isize,
+    mark: impl Fn(usize) -> bool,
+    out: &mut Vec<bool>,
+    tmp: &mut Vec<bool>,
+) {
+    let n = [grid.nx, grid.ny, grid.nz];
+    let stride = [1, grid.nx, grid.nx * grid.ny];
+    out.clear();
+    out.extend((0..grid.cells()).map(mark));
+    let axes = if grid.is_2d() { 2 } else { 3 };
+    for a in 0..axes {
+        std::mem::swap(out, tmp);
+        out.clear();
+        out.extend((0..grid.cells()).map(|id| {
+            let x = (id / stride[a]) % n[a];
+            let lo = x.saturating_sub(r as usize);
+            let hi = (x + r as usize).min(n[a] - 1);
+            (lo..=hi).any(|y| tmp[id - x * stride[a] + y * stride[a]])
+        }));
+    }
 }
 
 /// The offsets of the (2 RADIUS + 1)^d neighbourhood sorted by distance, those at the
@@ -127,6 +157,8 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         moves,
         offsets,
         open_part,
+        near_contact,
+        dilated,
     } = sc;
     let (rz, side) = (if two_d { 0 } else { RADIUS }, 2 * RADIUS + 1);
     if offsets.len() != (side * side * (2 * rz + 1)) as usize {
@@ -190,10 +222,22 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
             }
         });
     let tangents = &*tangents;
+    dilate(
+        grid,
+        RADIUS,
+        |id| tangents[id].is_some(),
+        near_contact,
+        dilated,
+    );
+    let near_contact = &*near_contact;
     // the tangent and body of the nearest interfacial near-wall cell within RADIUS
     // (nearest first: the first hit is the one a full scan keeping the strictly nearer
-    // would keep)
+    // would keep; most band cells have none near, which the dilated mask tells at once)
     let nearest_contact = |ii: [isize; 3]| -> Tangent {
+        let id = index(ii)?;
+        if !near_contact[id] {
+            return None;
+        }
         offsets.iter().find_map(|d| {
             let q = index([ii[0] + d[0], ii[1] + d[1], ii[2] + d[2]])?;
             tangents[q]
