@@ -210,25 +210,25 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
     }
     std::fs::remove_dir_all(&out).ok();
     let (mr, ms) = (median(t_run), median(t_sweep));
-    println!(
+    out!(
         "machine: {} threads available",
         std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1)
     );
-    println!("default run (1.1 s simulated): median {:.4} s over {repeats} (target < 1 s); {steps} steps, {:.2e} steps/s", mr, steps as f64 / mr);
-    println!("scenario 2 sweep (25 cases):   median {:.4} s over {repeats} (target < 10 s); {:.1} cases/s", ms, 25.0 / ms);
+    out!("default run (1.1 s simulated): median {:.4} s over {repeats} (target < 1 s); {steps} steps, {:.2e} steps/s", mr, steps as f64 / mr);
+    out!("scenario 2 sweep (25 cases):   median {:.4} s over {repeats} (target < 10 s); {:.1} cases/s", ms, 25.0 / ms);
     if flow {
         for threads in [1, 2] {
-            println!("{}", capsule_bench(&Case::default(), threads, 20)?);
+            out!("{}", capsule_bench(&Case::default(), threads, 20)?);
         }
         for threads in [1, 2] {
-            println!("{}", triad_bench(threads)?);
+            out!("{}", triad_bench(threads)?);
         }
-        println!("flow solver (single runs):");
+        out!("flow solver (single runs):");
         for threads in [1, 2] {
             for l in flow_bench(threads, &[32, 64, 128])? {
-                println!("  {l}");
+                out!("  {l}");
             }
         }
     }

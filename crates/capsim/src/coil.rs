@@ -84,7 +84,7 @@ pub fn report(case: &Case, out: &Path) -> Result<CoilFigures> {
     let at_xc = |y: f64| magnet.axial_force(&coil, xc, y);
     let d_y = crossing(&at_xc, PAPER_FORCE, yc0, 0.5);
 
-    println!(
+    out!(
         "coil: {:.0} turns, {:.3} A, winding {:.1}-{:.1} mm diameter, {:.1} mm wide",
         coil.turns,
         coil.current,
@@ -92,7 +92,7 @@ pub fn report(case: &Case, out: &Path) -> Result<CoilFigures> {
         2e3 * coil.outer_radius,
         1e3 * coil.width
     );
-    println!(
+    out!(
         "magnet: volume {:.1} mm^3, magnetisation {:.4e} A/m{}",
         1e9 * magnet.volume(),
         magnet.magnetisation,
@@ -102,7 +102,7 @@ pub fn report(case: &Case, out: &Path) -> Result<CoilFigures> {
             ""
         }
     );
-    println!(
+    out!(
         "force at x_c = {:.1} mm, y_c = {:.1} mm: {:.3} mN (paper measured {:.2} mN: ratio {:.2})",
         1e3 * xc,
         1e3 * yc0,
@@ -111,24 +111,24 @@ pub fn report(case: &Case, out: &Path) -> Result<CoilFigures> {
         f_nominal / PAPER_FORCE
     );
     match d_y {
-        Some(y) => println!(
+        Some(y) => out!(
             "at x_c = {:.1} mm the force falls to 10.39 mN at y_c = {:.1} mm",
             1e3 * xc,
             1e3 * y
         ),
-        None => println!(
+        None => out!(
             "at x_c = {:.1} mm the force does not cross 10.39 mN for y_c in [{:.0}, 500] mm",
             1e3 * xc,
             1e3 * yc0
         ),
     }
     if let Some(d) = d_axis {
-        println!(
+        out!(
             "on the coil axis the force is 10.39 mN at {:.1} mm from the coil centre",
             1e3 * d
         );
     }
-    println!("to match 10.39 mN at this pose the magnetisation would have to be scaled by {:.3} (set drive.calibrate_to = 0.01039 in a coil mode)", PAPER_FORCE / f_nominal);
+    out!("to match 10.39 mN at this pose the magnetisation would have to be scaled by {:.3} (set drive.calibrate_to = 0.01039 in a coil mode)", PAPER_FORCE / f_nominal);
     write_atomic(&out.join("coil_force_vs_yc.csv"), csv.as_bytes())?;
     write_atomic(&out.join("coil_force_vs_axial.csv"), csv_x.as_bytes())?;
     draw(
@@ -162,7 +162,7 @@ pub fn report(case: &Case, out: &Path) -> Result<CoilFigures> {
             },
         ],
     )?;
-    println!(
+    out!(
         "wrote {0}/coil_force.png, {0}/coil_force_vs_yc.csv, {0}/coil_force_vs_axial.csv",
         out.display()
     );

@@ -1,6 +1,18 @@
 //! `capsim`: simulate a magnetically driven vibro-impact capsule robot in a
 //! fluid-filled intestine.
 
+/// `out!` for the command's output that ends the program quietly when standard output
+/// has gone (a closed pipe: `capsim check | head -1`) instead of panicking as `out!`
+/// does, and with an error for any other write failure.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*) {
+            $crate::stdout_failed(e);
+        }
+    }};
+}
+
 mod bench;
 mod cfd;
 mod coil;
@@ -234,6 +246,16 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     }
 }
 
+/// Ends the program after a failed write to standard output (see `out!`): silently with
+/// success when the reader has gone, with an error otherwise.
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    eprintln!("error: writing to standard output: {e}");
+    std::process::exit(1);
+}
+
 fn main() {
     output::remove_on_interrupt();
     let cli = Cli::parse();
@@ -308,11 +330,11 @@ fn real_main(cli: Cli) -> Result<()> {
             pb.finish_and_clear();
             let files = runner::write_run(&out, &name, &c, &f)?;
             print!("{}", runner::describe(&f.summary));
-            println!("wrote {} in {}", files.join(", "), out.display());
+            out!("wrote {} in {}", files.join(", "), out.display());
             if let Some(cfd) = &f.cfd {
                 let files = runner::write_cfd_pictures(&out, &name, &c, cfd, &field_dir)?;
                 if !files.is_empty() {
-                    println!("wrote {} in {}", files.join(", "), out.display());
+                    out!("wrote {} in {}", files.join(", "), out.display());
                 }
             }
         }
@@ -321,7 +343,7 @@ fn real_main(cli: Cli) -> Result<()> {
                 bail!("{} exists; use --force to overwrite", path.display());
             }
             output::write_atomic(&path, DEFAULT_CASE.as_bytes())?;
-            println!("wrote {}", path.display());
+            out!("wrote {}", path.display());
         }
         Command::Check { case, set, json } => {
             let c = load_case_with(case.as_deref(), &set)?;
@@ -329,12 +351,12 @@ fn real_main(cli: Cli) -> Result<()> {
             let what = case
                 .as_deref()
                 .map_or("the default case".to_string(), |p| p.display().to_string());
-            println!("{what}: valid");
+            out!("{what}: valid");
             if json {
                 let v = serde_json::json!({ "units": "SI (m, kg, s, N, Pa, Hz)", "derived": &a.derived });
-                println!("{}", serde_json::to_string_pretty(&v)?);
+                out!("{}", serde_json::to_string_pretty(&v)?);
             } else {
-                println!("derived (SI units):");
+                out!("derived (SI units):");
                 print!("{}", output::derived_text(&a.derived));
             }
             if c.fluid.model == capsule::case::FluidKind::Cfd {
@@ -390,13 +412,13 @@ fn real_main(cli: Cli) -> Result<()> {
             if capsule {
                 let case = load_case_with(None, &set)?;
                 for &n in &threads {
-                    println!(
+                    out!(
                         "{}",
                         bench::capsule_bench(&case, n as usize, couplings as usize)?
                     );
                 }
                 for threads in [1, 2] {
-                    println!("{}", bench::triad_bench(threads)?);
+                    out!("{}", bench::triad_bench(threads)?);
                 }
             } else {
                 bench::run(repeats.max(1), !no_flow)?

@@ -398,3 +398,22 @@ fn check_prints_units_and_json_on_request() {
     assert!(v["units"].as_str().unwrap().starts_with("SI"));
     assert!(v["derived"]["normal_load"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn a_closed_standard_output_is_no_panic() {
+    // `capsim check | head -1`: the reader goes away before capsim writes; the
+    // write's broken pipe must end the program quietly, not panic.
+    for _ in 0..3 {
+        let mut child = capsim()
+            .arg("check")
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(o.status.success(), "status {:?}: {err}", o.status);
+    }
+}

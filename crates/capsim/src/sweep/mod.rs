@@ -436,7 +436,7 @@ fn write_outputs(sf: &SweepFile, axes: &[Axis], points: &[Point], dir: &Path) ->
             true,
         )?;
     }
-    println!(
+    out!(
         "{}: {} cases, {} failed; wrote {}/table.csv and {} plot(s)",
         sf.name,
         points.len(),

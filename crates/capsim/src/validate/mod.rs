@@ -334,6 +334,6 @@ pub fn run(dir: &Path, quick: bool) -> Result<()> {
     );
     s.write_verdicts();
     write_atomic(&dir.join("validation.md"), s.text.as_bytes())?;
-    println!("wrote {}", dir.join("validation.md").display());
+    out!("wrote {}", dir.join("validation.md").display());
     finish(&s)
 }
