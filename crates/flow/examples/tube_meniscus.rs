@@ -4,7 +4,10 @@
 //! The flat start is not in equilibrium: the meniscus forms at the wall and the centre's
 //! level rises. `[ANGLE0=A T0=T] cargo run --release -p flow --example tube_meniscus CELL
 //! T_END`; prints the centre column's level and the largest speed against time (with
-//! ANGLE0, the first T seconds at the angle A, then 90 degrees).
+//! ANGLE0, the first T seconds at the angle A, then 90 degrees). G=0 switches gravity
+//! off; with it, ARC=1 starts from the zero-gravity equilibrium (the arc orthogonal to
+//! the wall: a closed form) instead of the flat surface. KAPPA=1 lists, at the end, every
+//! cell that carries a curvature with its fraction, open fraction, curvature and speed.
 use flow::cases::tube_meniscus::TubeSection;
 
 fn main() {
@@ -20,7 +23,42 @@ fn main() {
         sec.solver.body = [0.0, -g, 0.0];
     }
     let cy = sec.axis_y;
-    let level = sec.centre_level();
+    let l0 = sec.centre_level();
+    // env ARC=1 (with G=0): start from the zero-gravity equilibrium at 90 degrees, the
+    // arc orthogonal to the wall that holds the start's liquid area (the liquid is the
+    // lens inside both circles), and report the rise it has from the flat level
+    if std::env::var("ARC").is_ok() {
+        let (r_t, y0) = (12e-3, -5.5e-3);
+        let segment = |y: f64| {
+            let t = (-y / r_t).acos();
+            r_t * r_t * (t - t.sin() * t.cos())
+        };
+        let lens = |r: f64| {
+            let d = (r_t * r_t + r * r).sqrt();
+            let a1 = r_t * r_t * ((d * d + r_t * r_t - r * r) / (2.0 * d * r_t)).acos();
+            let a2 = r * r * ((d * d + r * r - r_t * r_t) / (2.0 * d * r)).acos();
+            a1 + a2 - 0.5 * ((-d + r_t + r) * (d + r_t - r) * (d - r_t + r) * (d + r_t + r)).sqrt()
+        };
+        let (mut lo, mut hi) = (1e-3f64, 10.0f64);
+        for _ in 0..200 {
+            let mid = (lo * hi).sqrt();
+            if lens(mid) > segment(y0) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let r = (lo * hi).sqrt();
+        let yc = cy - (r_t * r_t + r * r).sqrt();
+        println!(
+            "start: the zero-gravity arc, radius {:.4} mm (kappa {:.2} 1/m), rise {:.4} mm",
+            1e3 * r,
+            1.0 / r,
+            1e3 * (yc + r - (cy + y0))
+        );
+        sec.solver
+            .fill_region(32, |x| x[0] * x[0] + (x[1] - yc) * (x[1] - yc) < r * r);
+    }
     let grid = sec.solver.grid;
     let (nx, ny) = (grid.nx, grid.ny);
     let vol0 = sec
@@ -28,7 +66,6 @@ fn main() {
         .two_phase
         .as_ref()
         .map_or(0.0, |t| t.vof.volume());
-    let l0 = level;
     // env ANGLE0=A T0=T: first T seconds at the contact angle A (a deeper or shallower
     // meniscus), then 90 degrees: the equilibrium approached from the other side
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
@@ -80,6 +117,31 @@ fn main() {
     let s = &sec.solver;
     let open = &s.embedded.as_ref().expect("tube").fractions.cell;
     let m = s.material_fraction();
+    if std::env::var("KAPPA").is_ok() {
+        let tp = s.two_phase.as_ref().expect("two phases");
+        let k = flow::interface::tension::curvature_with_contact(
+            &grid,
+            &s.bc,
+            &tp.vof.contact_angle,
+            &tp.vof.c,
+        );
+        for j in 0..ny {
+            for i in 0..nx {
+                let id = grid.c(i, j, 0);
+                if k.has[id] {
+                    let u = 0.5 * (s.vel.x[grid.fx(i, j, 0)] + s.vel.x[grid.fx(i + 1, j, 0)]);
+                    let v = 0.5 * (s.vel.y[grid.fy(i, j, 0)] + s.vel.y[grid.fy(i, j + 1, 0)]);
+                    println!(
+                        "kappa ({i},{j}) c {:.3} open {:.3} kappa {:+.1} 1/m  |u| {:.2e}",
+                        tp.vof.c[id],
+                        open[id],
+                        k.kappa[id],
+                        u.hypot(v)
+                    );
+                }
+            }
+        }
+    }
     let mut best = (0.0f64, 0, 0);
     for j in 0..ny {
         for i in 0..nx {

@@ -330,6 +330,27 @@ mod tests {
     use super::*;
 
     #[test]
+    fn filling_a_region_below_a_level_matches_the_flat_fill() {
+        // Solver::fill_region samples each open part; below a level it must give the
+        // open parts' exact profile fractions of fill_below to its sampling (1/32 of a
+        // cell per axis), and the same liquid volume.
+        let mut sec = TubeSection::new(1e-3).unwrap();
+        let level = sec.axis_y - 5.5e-3;
+        let flat = sec.solver.two_phase.as_ref().unwrap().vof.clone();
+        sec.solver.fill_region(32, |x| x[1] < level);
+        let got = &sec.solver.two_phase.as_ref().unwrap().vof;
+        let worst = got
+            .c
+            .iter()
+            .zip(&flat.c)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 0.04, "largest fraction difference {worst}");
+        let dv = (got.volume() / flat.volume() - 1.0).abs();
+        assert!(dv < 2e-3, "volume differs by {dv}");
+    }
+
+    #[test]
     fn the_equilibrium_meets_the_wall_at_90_degrees_and_keeps_the_area() {
         // A lumen filled to its axis: the wall is vertical there, the flat surface is
         // the equilibrium, no rise.

@@ -151,6 +151,67 @@ impl Solver {
         self.update_properties();
     }
 
+    /// Fills the liquid where `inside(x)` holds (x \[m\]), as [`Solver::fill_below`] fills
+    /// below a level: each cell's open part takes the share of its fluid volume inside
+    /// the region (sampled on `m` points per axis, those in the body's solid left out),
+    /// fully solid cells keep their ghost fractions. For starts that are not flat (an
+    /// equilibrium meniscus). Call after [`Solver::set_embedded`] and
+    /// [`Solver::set_two_phase`].
+    pub fn fill_region(&mut self, m: usize, inside: impl Fn([f64; 3]) -> bool) {
+        let g = self.grid;
+        let Some(tp) = self.two_phase.as_mut() else {
+            return;
+        };
+        let e = self.embedded.as_ref();
+        let has_parts = tp.vof.solid_part.len() == tp.vof.c.len();
+        let (m, mz) = (m.max(1), if g.is_2d() { 1 } else { m.max(1) });
+        for id in 0..tp.vof.c.len() {
+            let cs = e.map_or(1.0, |e| e.fractions.cell[id]);
+            if cs <= 0.0 || (cs < 1.0 && !has_parts) {
+                continue;
+            }
+            let (i, j, k) = (id % g.nx, (id / g.nx) % g.ny, id / (g.nx * g.ny));
+            let o = [
+                g.origin[0] + i as f64 * g.h,
+                g.origin[1] + j as f64 * g.h,
+                g.origin[2] + k as f64 * g.h,
+            ];
+            let (mut fluid, mut wet) = (0usize, 0usize);
+            for r in 0..mz {
+                for q in 0..m {
+                    for p in 0..m {
+                        let z = if g.is_2d() {
+                            o[2] + 0.5 * g.h
+                        } else {
+                            o[2] + (r as f64 + 0.5) / mz as f64 * g.h
+                        };
+                        let x = [
+                            o[0] + (p as f64 + 0.5) / m as f64 * g.h,
+                            o[1] + (q as f64 + 0.5) / m as f64 * g.h,
+                            z,
+                        ];
+                        if cs < 1.0 && e.is_some_and(|e| e.level(x) <= 0.0) {
+                            continue;
+                        }
+                        fluid += 1;
+                        wet += usize::from(inside(x));
+                    }
+                }
+            }
+            if fluid == 0 {
+                continue;
+            }
+            let frac = wet as f64 / fluid as f64;
+            tp.vof.c[id] = if cs >= 1.0 {
+                frac
+            } else {
+                cs * frac + tp.vof.solid_part[id]
+            };
+        }
+        self.refresh_wetting();
+        self.update_properties();
+    }
+
     /// Surface tension coefficient of a two-phase run.
     pub fn set_surface_tension(&mut self, sigma: f64) {
         if let Some(tp) = &mut self.two_phase {
