@@ -427,3 +427,31 @@ impl Solver {
             .fold(0.0, |m, d| m.max(d.abs()))
     }
 }
+
+/// Test sides of every kind the stencils treat apart: moving walls (each velocity
+/// component different), `third` on the low y side, and along x either periodic or a
+/// wall facing a pool at height `pool`.
+#[cfg(test)]
+pub(crate) fn mixed_sides(periodic_x: bool, third: Bc, pool: f64) -> [Bc; 6] {
+    let wall = |v: f64| Bc::Wall {
+        velocity: [v, -0.5 * v, 0.25 * v],
+    };
+    let mut bc = [
+        wall(0.3),
+        wall(-0.2),
+        third,
+        wall(1.0),
+        wall(0.5),
+        wall(0.7),
+    ];
+    if periodic_x {
+        bc[0] = Bc::Periodic;
+        bc[1] = Bc::Periodic;
+    } else {
+        bc[1] = Bc::Pool {
+            velocity: [0.1, 0.0, 0.0],
+            surface: pool,
+        };
+    }
+    bc
+}

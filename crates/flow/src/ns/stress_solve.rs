@@ -364,28 +364,9 @@ mod tests {
     /// grid kinds.
     #[test]
     fn assembled_stress_operator_equals_the_matrix_free_one() {
-        let wall = |v: f64| Bc::Wall {
-            velocity: [v, -0.5 * v, 0.25 * v],
-        };
         for g in [Grid::new_3d(10, 8, 6, 0.1), Grid::new_2d(12, 8, 0.1)] {
             for periodic_x in [false, true] {
-                let mut bc = [
-                    wall(0.3),
-                    wall(-0.2),
-                    Bc::Symmetry,
-                    wall(1.0),
-                    wall(0.5),
-                    wall(0.7),
-                ];
-                if periodic_x {
-                    bc[0] = Bc::Periodic;
-                    bc[1] = Bc::Periodic;
-                } else {
-                    bc[1] = Bc::Pool {
-                        velocity: [0.1, 0.0, 0.0],
-                        surface: 0.4,
-                    };
-                }
+                let bc = crate::ns::mixed_sides(periodic_x, Bc::Symmetry, 0.4);
                 let liquid = Fluid {
                     rho: 1000.0,
                     mu: 0.3,

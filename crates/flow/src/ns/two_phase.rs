@@ -475,28 +475,9 @@ mod tests {
             rho: 1000.0,
             mu: 1e-3,
         };
-        let wall = |v: f64| Bc::Wall {
-            velocity: [v, -0.5 * v, 0.25 * v],
-        };
         for g in [Grid::new_3d(5, 4, 3, 0.1), Grid::new_2d(6, 3, 0.1)] {
             for periodic_x in [false, true] {
-                let mut bc = [
-                    wall(0.3),
-                    wall(-0.2),
-                    wall(0.0),
-                    wall(1.0),
-                    wall(0.5),
-                    wall(0.7),
-                ];
-                if periodic_x {
-                    bc[0] = Bc::Periodic;
-                    bc[1] = Bc::Periodic;
-                } else {
-                    bc[1] = Bc::Pool {
-                        velocity: [0.1, 0.0, 0.0],
-                        surface: 0.2,
-                    };
-                }
+                let bc = crate::ns::mixed_sides(periodic_x, Bc::Wall { velocity: [0.0; 3] }, 0.2);
                 let s = Solver::new(g, bc, water);
                 let mut v = FaceFields::filled(&g, 0.0);
                 for (i, x) in
