@@ -12,6 +12,10 @@ use super::{edge_viscosity, Solver};
 /// values of each other component.
 pub(super) const STENCIL_TERMS: usize = 15;
 
+/// Most terms of a [`Stencil`] on a 2-D grid: u_a and its four neighbours, four values of
+/// the other component.
+pub(super) const STENCIL_TERMS_2D: usize = 9;
+
 /// The stress divergence at one face as a linear combination of velocity values
 /// ([`Solver::stress_stencil`]).
 #[derive(Debug, Clone, Copy)]

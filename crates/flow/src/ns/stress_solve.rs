@@ -9,7 +9,7 @@
 //! definite (rho_f > 0, the stress term is -D^T mu D).
 //!
 //! The Krylov solver applies the operator a dozen or more times per solve, so it is
-//! assembled once per solve from the stencil of [`Solver::stress_stencil`] (the same
+//! assembled once per step (both stages of the step share mu) from the stencil of [`Solver::stress_stencil`] (the same
 //! description the explicit step and the residual apply matrix-free): a fixed number
 //! of (column, coefficient) pairs per face, the boundary ghosts' rules folded into the
 //! coefficients. The vectors, paddings and the matrix live in a [`StressScratch`] kept
@@ -37,7 +37,7 @@ pub(crate) struct StressScratch {
     plans: [Vec<(u32, u8)>; 3],
     /// The residual's padded components.
     pv: [Padded; 3],
-    /// The homogeneous operator -div tau, assembled.
+    /// The homogeneous stress divergence div tau, assembled.
     matrix: StressMatrix,
     /// Per flat face: rho_f on the unknown faces, 0 elsewhere.
     rho_rows: Vec<f64>,
@@ -132,7 +132,7 @@ impl Solver {
         let width = if dims == 3 {
             super::stress::STENCIL_TERMS
         } else {
-            9
+            super::stress::STENCIL_TERMS_2D
         };
         let offs = [0, lens[0], lens[0] + lens[1]];
         let total = offs[2] + lens[2];
