@@ -104,6 +104,42 @@ impl Grid {
             self.origin[2] + (k as f64 + 0.5) * self.h,
         ]
     }
+    /// `m` sample points per axis of cell (i, j, k), at the centres of its m^d sub-cells
+    /// (on a 2-D grid one layer, at the cell's mid-plane in z): the points the fills
+    /// count liquid on.
+    pub fn samples(
+        &self,
+        i: usize,
+        j: usize,
+        k: usize,
+        m: usize,
+    ) -> impl Iterator<Item = [f64; 3]> {
+        let h = self.h;
+        let o = [
+            self.origin[0] + i as f64 * h,
+            self.origin[1] + j as f64 * h,
+            self.origin[2] + k as f64 * h,
+        ];
+        let two_d = self.is_2d();
+        let mz = if two_d { 1 } else { m };
+        (0..mz).flat_map(move |r| {
+            (0..m).flat_map(move |q| {
+                (0..m).map(move |p| {
+                    let z = if two_d {
+                        o[2] + 0.5 * h
+                    } else {
+                        o[2] + (r as f64 + 0.5) / m as f64 * h
+                    };
+                    [
+                        o[0] + (p as f64 + 0.5) / m as f64 * h,
+                        o[1] + (q as f64 + 0.5) / m as f64 * h,
+                        z,
+                    ]
+                })
+            })
+        })
+    }
+
     /// Domain lengths.
     pub fn lengths(&self) -> [f64; 3] {
         [

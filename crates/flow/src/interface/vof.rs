@@ -72,36 +72,12 @@ impl Vof {
     /// Fills cells with the fraction of `inside(x)` by sampling m^d points per cell.
     pub fn fill(grid: &Grid, m: usize, inside: &dyn Fn([f64; 3]) -> bool) -> Vec<f64> {
         let mut c = vec![0.0; grid.cells()];
-        let mz = if grid.is_2d() { 1 } else { m };
-        let h = grid.h;
+        let total = (m * m * if grid.is_2d() { 1 } else { m }) as f64;
         for k in 0..grid.nz {
             for j in 0..grid.ny {
                 for i in 0..grid.nx {
-                    let o = [
-                        grid.origin[0] + i as f64 * h,
-                        grid.origin[1] + j as f64 * h,
-                        grid.origin[2] + k as f64 * h,
-                    ];
-                    let mut n = 0usize;
-                    for r in 0..mz {
-                        for q in 0..m {
-                            for p in 0..m {
-                                let z = if grid.is_2d() {
-                                    o[2] + 0.5 * h
-                                } else {
-                                    o[2] + (r as f64 + 0.5) / m as f64 * h
-                                };
-                                if inside([
-                                    o[0] + (p as f64 + 0.5) / m as f64 * h,
-                                    o[1] + (q as f64 + 0.5) / m as f64 * h,
-                                    z,
-                                ]) {
-                                    n += 1;
-                                }
-                            }
-                        }
-                    }
-                    c[grid.c(i, j, k)] = n as f64 / (m * m * mz) as f64;
+                    let n = grid.samples(i, j, k, m).filter(|&x| inside(x)).count();
+                    c[grid.c(i, j, k)] = n as f64 / total;
                 }
             }
         }

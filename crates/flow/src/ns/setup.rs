@@ -164,39 +164,20 @@ impl Solver {
         };
         let e = self.embedded.as_ref();
         let has_parts = tp.vof.solid_part.len() == tp.vof.c.len();
-        let (m, mz) = (m.max(1), if g.is_2d() { 1 } else { m.max(1) });
+        let m = m.max(1);
         for id in 0..tp.vof.c.len() {
             let cs = e.map_or(1.0, |e| e.fractions.cell[id]);
             if cs <= 0.0 || (cs < 1.0 && !has_parts) {
                 continue;
             }
             let (i, j, k) = (id % g.nx, (id / g.nx) % g.ny, id / (g.nx * g.ny));
-            let o = [
-                g.origin[0] + i as f64 * g.h,
-                g.origin[1] + j as f64 * g.h,
-                g.origin[2] + k as f64 * g.h,
-            ];
             let (mut fluid, mut wet) = (0usize, 0usize);
-            for r in 0..mz {
-                for q in 0..m {
-                    for p in 0..m {
-                        let z = if g.is_2d() {
-                            o[2] + 0.5 * g.h
-                        } else {
-                            o[2] + (r as f64 + 0.5) / mz as f64 * g.h
-                        };
-                        let x = [
-                            o[0] + (p as f64 + 0.5) / m as f64 * g.h,
-                            o[1] + (q as f64 + 0.5) / m as f64 * g.h,
-                            z,
-                        ];
-                        if cs < 1.0 && e.is_some_and(|e| e.level(x) <= 0.0) {
-                            continue;
-                        }
-                        fluid += 1;
-                        wet += usize::from(inside(x));
-                    }
+            for x in g.samples(i, j, k, m) {
+                if cs < 1.0 && e.is_some_and(|e| e.level(x) <= 0.0) {
+                    continue;
                 }
+                fluid += 1;
+                wet += usize::from(inside(x));
             }
             if fluid == 0 {
                 continue;

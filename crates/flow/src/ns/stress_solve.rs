@@ -39,8 +39,8 @@ pub(crate) struct StressScratch {
     pv: [Padded; 3],
     /// The homogeneous stress divergence div tau, assembled.
     matrix: StressMatrix,
-    /// Per flat face: rho_f on the unknown faces, 0 elsewhere.
-    rho_rows: Vec<f64>,
+    /// rho_f per flat face (x faces, then y, then z).
+    rho_flat: Vec<f64>,
 }
 
 /// The homogeneous stress divergence div tau on the flat face vector (x faces, then
@@ -236,7 +236,7 @@ impl Solver {
             plans,
             pv,
             matrix,
-            rho_rows,
+            rho_flat,
         } = sc;
         // the operator's viscosities, the paddings' ghost sources and the assembled
         // operator, once per step (both stages share mu)
@@ -298,15 +298,11 @@ impl Solver {
             .sqrt()
             .max(r.iter().map(|a| a * a).sum::<f64>().sqrt())
             .max(1e-300);
-        rho_rows.clear();
-        rho_rows.extend(
-            rho.values()
-                .zip(&matrix.active)
-                .map(|(r, &on)| if on { r } else { 0.0 }),
-        );
+        rho_flat.clear();
+        rho_flat.extend(rho.values());
         let (width, cols, coefs, active) =
             (matrix.width, &matrix.cols, &matrix.coefs, &matrix.active);
-        let rho_rows = &*rho_rows;
+        let rho_flat = &*rho_flat;
         // A(q) = rho_f q - dt div tau(q) on the unknown faces, 0 elsewhere
         let op = |q: &[f64], out: &mut [f64]| {
             out.par_chunks_mut(ROWS_PER_TASK)
@@ -324,7 +320,7 @@ impl Solver {
                             .iter()
                             .zip(&coefs[base..base + width])
                             .fold(0.0, |s, (&c, &k)| s + k * q[c as usize]);
-                        *y = rho_rows[row] * q[row] - dt * s;
+                        *y = rho_flat[row] * q[row] - dt * s;
                     }
                 });
         };
