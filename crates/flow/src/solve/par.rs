@@ -4,15 +4,21 @@
 
 use rayon::prelude::*;
 
-/// Rows per parallel task so that each task has at least ~16k cells: below that,
-/// rayon's scheduling costs more than the work (small grids and coarse levels).
+/// Cells per parallel task. Small enough that the capsule's 2 mm grid (10 240 cells)
+/// splits into several tasks per loop, large enough that rayon's scheduling stays a
+/// small part of a task (measured in docs/performance.md, session 16). Only the speed
+/// depends on it: every loop that uses it writes each element from one task, and the
+/// reductions use their own fixed chunks.
+const TASK_CELLS: usize = 2048;
+
+/// Rows per parallel task, so that each task has at least [`TASK_CELLS`] cells.
 #[inline]
 pub fn min_rows(row_len: usize) -> usize {
     if cfg!(miri) {
         // one row per task, so that Miri sees the concurrency of tiny test grids
         return 1;
     }
-    (16384 / row_len.max(1)).max(1)
+    (TASK_CELLS / row_len.max(1)).max(1)
 }
 
 /// Read access by linear index, shared by the stencil loops so that the same code
