@@ -259,10 +259,35 @@ fn stdout_failed(e: std::io::Error) -> ! {
 fn main() {
     output::remove_on_interrupt();
     let cli = Cli::parse();
-    if let Err(e) = real_main(cli) {
+    // `sweep --jobs N` sizes the global pool, which must happen before its first use
+    if let Command::Sweep { jobs: Some(j), .. } = cli.command {
+        if let Err(e) = check_jobs(j) {
+            eprintln!("error: {e:#}");
+            std::process::exit(1);
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(j)
+            .build_global()
+            .ok();
+    }
+    // the whole command on a worker of the pool: the solvers' parallel loops then
+    // split without a cross-thread hand-off each (see `flow::solve::par::on_workers`)
+    if let Err(e) = flow::solve::par::on_workers(|| real_main(cli)) {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
+}
+
+/// `sweep --jobs j`: between 1 and four times the cores here.
+fn check_jobs(j: usize) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if j == 0 || j > 4 * cores {
+        bail!(
+            "--jobs {j}: must be in [1, {}] (4 x the {cores} cores here)",
+            4 * cores
+        );
+    }
+    Ok(())
 }
 
 fn real_main(cli: Cli) -> Result<()> {
@@ -383,22 +408,9 @@ fn real_main(cli: Cli) -> Result<()> {
         Command::Sweep {
             which,
             out,
-            jobs,
+            jobs: _, // (sized the global pool in main)
             set,
         } => {
-            if let Some(j) = jobs {
-                let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-                if j == 0 || j > 4 * cores {
-                    bail!(
-                        "--jobs {j}: must be in [1, {}] (4 x the {cores} cores here)",
-                        4 * cores
-                    );
-                }
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(j.max(1))
-                    .build_global()
-                    .ok();
-            }
             sweep::command(&which, &out, &parse_sets(&set)?)?;
         }
         Command::Bench {

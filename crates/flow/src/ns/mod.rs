@@ -358,6 +358,11 @@ impl Solver {
 
     /// Advances one step of size dt (SSP-RK2, both stages projected).
     pub fn step(&mut self, dt: f64) -> Result<(), FlowError> {
+        crate::solve::par::on_workers(|| self.step_on_workers(dt))
+    }
+
+    /// [`Solver::step`], on a worker thread of the pool.
+    fn step_on_workers(&mut self, dt: f64) -> Result<(), FlowError> {
         if self.two_phase.is_some() {
             self.refresh_wetting();
             self.step_two_phase(dt)?;

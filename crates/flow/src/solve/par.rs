@@ -21,6 +21,24 @@ pub fn min_rows(row_len: usize) -> usize {
     (TASK_CELLS / row_len.max(1)).max(1)
 }
 
+/// Runs `f` on a worker thread of rayon's global pool (directly when already on one)
+/// and returns its result.
+///
+/// Why: a parallel loop started from a thread outside the pool is injected into the
+/// pool's queue and its caller sleeps on a lock until the workers finish, a futex
+/// wake-up and wait per loop; a time step runs hundreds of short loops. Started from a
+/// worker, the same loops split with a plain `join` (docs/performance.md, session 16:
+/// the rising bubble on two threads about 1.5 x faster in wall time). The work and its
+/// bits do not change.
+pub fn on_workers<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    if rayon::current_thread_index().is_some() {
+        return f();
+    }
+    let mut out = None;
+    rayon::scope(|_| out = Some(f()));
+    out.expect("rayon::scope runs its closure before it returns")
+}
+
 /// Read access by linear index, shared by the stencil loops so that the same code
 /// reads a plain slice or a [`ColourView`] (monomorphised: no cost for slices).
 pub(crate) trait Values {
@@ -134,4 +152,24 @@ pub fn sum(v: &[f64]) -> f64 {
             .iter()
             .sum::<f64>()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn on_workers_runs_on_a_pool_thread_and_returns_the_result() {
+        // a test thread is outside the pool: the closure must move onto a worker
+        assert!(rayon::current_thread_index().is_none());
+        let (inside, v) = on_workers(|| (rayon::current_thread_index(), 42));
+        assert!(inside.is_some());
+        assert_eq!(v, 42);
+        // already on a worker: runs in place
+        let nested = on_workers(|| {
+            let me = rayon::current_thread_index();
+            on_workers(rayon::current_thread_index) == me
+        });
+        assert!(nested);
+    }
 }
