@@ -356,7 +356,8 @@ impl Solver {
         }
     }
 
-    /// Advances one step of size dt (SSP-RK2, both stages projected).
+    /// Advances one step of size dt (SSP-RK2, both stages projected). Called from
+    /// outside rayon's pool it runs on a pool thread ([`crate::solve::par::on_workers`]).
     pub fn step(&mut self, dt: f64) -> Result<(), FlowError> {
         crate::solve::par::on_workers(|| self.step_on_workers(dt))
     }
