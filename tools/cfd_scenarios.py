@@ -11,9 +11,8 @@ REDUCED_ROOT`). Each case's JSON (`cases/*.json`) gives its axes and results; th
 time of a CFD case is the time between its JSON and the one written before it (the
 sweep runs one case at a time with --jobs 1; the first case's start is the folder's
 creation, read from the `cases/` folder's oldest entry less its own run, so the first
-row's time is left blank). With env JOBS=N (the sweep ran with --jobs N) the column is
-N times that interval, an estimate of a case's own wall time (N cases ran at once), and
-says so.
+row's time is left blank). With env JOBS=N > 1 (the sweep ran with --jobs N, N cases
+overlapping) the interval says nothing about a case, and the column is left out.
 """
 import json
 import os
@@ -55,7 +54,7 @@ def cases(root, scen):
 def main():
     cfd_root, red_root = sys.argv[1], sys.argv[2]
     jobs = int(os.environ.get("JOBS", "1"))
-    head = "wall time" if jobs == 1 else f"wall time (est.: {jobs} x the interval, {jobs} at a time)"
+    timed = jobs == 1
     for scen in ["scenario1", "scenario2", "scenario3"]:
         try:
             cfd = cases(cfd_root, scen)
@@ -65,19 +64,21 @@ def main():
         red = cases(red_root, scen)
         names = [k for _, k in AXES[scen]]
         print(f"{scen} ({len(cfd)} cases on the CFD):\n")
-        print("| case | CFD displacement at 1 s [mm] | reduced [mm] | CFD max surface pressure [Pa] | reduced [Pa] | CFD regime | " + head + " |")
-        print("|---|---|---|---|---|---|---|")
+        print("| case | CFD displacement at 1 s [mm] | reduced [mm] | CFD max surface pressure [Pa] | reduced [Pa] | CFD regime |"
+              + (" wall time |" if timed else ""))
+        print("|---|---|---|---|---|---|" + ("---|" if timed else ""))
         for key in sorted(red):
             label = ", ".join(LABEL[n](v) for n, v in zip(names, key))
             r = red[key][0]
             if key in cfd:
                 c, wall = cfd[key]
                 regime = c["regime"].split(":")[0]
+                time = (" " + ("" if wall is None else f"{wall:.0f} s") + " |") if timed else ""
                 print(f"| {label} | {1e3 * c['displacement']:.3f} | {1e3 * r['displacement']:.3f} | "
-                      f"{c['surface_pressure_max']:.1f} | {r['surface_pressure_max']:.1f} | {regime} | "
-                      f"{'' if wall is None else f'{jobs * wall:.0f} s'} |")
+                      f"{c['surface_pressure_max']:.1f} | {r['surface_pressure_max']:.1f} | {regime} |{time}")
             else:
-                print(f"| {label} | not run | {1e3 * r['displacement']:.3f} | | {r['surface_pressure_max']:.1f} | | |")
+                print(f"| {label} | not run | {1e3 * r['displacement']:.3f} | | {r['surface_pressure_max']:.1f} | |"
+                      + (" |" if timed else ""))
         print()
 
 
