@@ -309,8 +309,9 @@ impl Solver {
     }
 
     /// Runs `f(a, idx, value)` on every face of every component of `out`, in parallel
-    /// over rows (tasks of at least `solve::par::min_rows` rows). The one loop over faces that the
-    /// momentum right-hand side, the viscous operator and the projection share.
+    /// over rows (tasks of at least `solve::par::min_rows` rows). The one loop over
+    /// faces that the momentum right-hand side, the viscous operator and the projection
+    /// share.
     pub(crate) fn for_each_face(
         &self,
         out: &mut FaceFields,

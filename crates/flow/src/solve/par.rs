@@ -27,9 +27,8 @@ pub fn min_rows(row_len: usize) -> usize {
 /// Why: a parallel loop started from a thread outside the pool is injected into the
 /// pool's queue and its caller sleeps on a lock until the workers finish, a futex
 /// wake-up and wait per loop; a time step runs hundreds of short loops. Started from a
-/// worker, the same loops split with a plain `join` (docs/performance.md, session 16:
-/// the rising bubble on two threads about 1.5 x faster in wall time). The work and its
-/// bits do not change.
+/// worker, the same loops split with a plain `join` (measured: docs/performance.md,
+/// session 16). The work and its bits do not change.
 pub fn on_workers<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     if rayon::current_thread_index().is_some() {
         return f();
