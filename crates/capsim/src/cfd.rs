@@ -78,14 +78,15 @@ pub fn describe(case: &Case) -> Result<String> {
         1e3 * settings.film,
         1e3 * settings.clearance
     )?;
+    let threads = rayon::current_num_threads();
     writeln!(
         s,
-        "CFD run estimate: at least {steps:.0} flow steps (stable step at rest {dt:.3e} s, coupling interval {:.3e} s) x {:.3} s per step measured now = {:.0} s ({:.1} min) on {} threads",
+        "CFD run estimate: at least {steps:.0} flow steps (stable step at rest {dt:.3e} s, coupling interval {:.3e} s) x {:.3} s per step measured now = {:.0} s ({:.1} min) on {threads} thread{}",
         settings.coupling_interval,
         per_step,
         steps * per_step,
         steps * per_step / 60.0,
-        rayon::current_num_threads()
+        if threads == 1 { "" } else { "s" }
     )?;
     Ok(s)
 }

@@ -259,17 +259,22 @@ fn stdout_failed(e: std::io::Error) -> ! {
 fn main() {
     output::remove_on_interrupt();
     let cli = Cli::parse();
-    // `sweep --jobs N` sizes the global pool, which must happen before its first use
+    // The global pool, before its first use: `sweep --jobs N` sizes it (0: rayon's
+    // default, RAYON_NUM_THREADS or the cores), and its threads get the main thread's
+    // usual 8 MiB of stack, since the whole command runs on them.
+    let mut threads = 0;
     if let Command::Sweep { jobs: Some(j), .. } = cli.command {
         if let Err(e) = check_jobs(j) {
             eprintln!("error: {e:#}");
             std::process::exit(1);
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(j)
-            .build_global()
-            .ok();
+        threads = j;
     }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .stack_size(8 << 20)
+        .build_global()
+        .ok();
     // the whole command on a worker of the pool: the solvers' parallel loops then
     // split without a cross-thread hand-off each (see `flow::solve::par::on_workers`)
     if let Err(e) = flow::solve::par::on_workers(|| real_main(cli)) {
