@@ -1,16 +1,12 @@
 //! `capsim`: simulate a magnetically driven vibro-impact capsule robot in a
 //! fluid-filled intestine.
 
-/// `out!` for the command's output that ends the program quietly when standard output
-/// has gone (a closed pipe: `capsim check | head -1`) instead of panicking as `out!`
-/// does, and with an error for any other write failure.
+/// `println!` for the command's output, through [`put`]: a closed pipe (`capsim check |
+/// head -1`) ends the program quietly instead of panicking as `println!` does.
 macro_rules! out {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*) {
-            $crate::stdout_failed(e);
-        }
-    }};
+    ($($arg:tt)*) => {
+        $crate::put(&format!("{}\n", format_args!($($arg)*)))
+    };
 }
 
 mod bench;
@@ -246,9 +242,13 @@ pub fn progress_bar(len: u64, what: &str) -> ProgressBar {
     }
 }
 
-/// Ends the program after a failed write to standard output (see `out!`): silently with
-/// success when the reader has gone, with an error otherwise.
-fn stdout_failed(e: std::io::Error) -> ! {
+/// Writes `s` to standard output as is; a failed write ends the program: silently with
+/// success when the reader has gone (a closed pipe), with an error otherwise.
+fn put(s: &str) {
+    use std::io::Write as _;
+    let Err(e) = std::io::stdout().lock().write_all(s.as_bytes()) else {
+        return;
+    };
     if e.kind() == std::io::ErrorKind::BrokenPipe {
         std::process::exit(0);
     }
@@ -359,7 +359,7 @@ fn real_main(cli: Cli) -> Result<()> {
             )?;
             pb.finish_and_clear();
             let files = runner::write_run(&out, &name, &c, &f)?;
-            print!("{}", runner::describe(&f.summary));
+            put(&runner::describe(&f.summary));
             out!("wrote {} in {}", files.join(", "), out.display());
             if let Some(cfd) = &f.cfd {
                 let files = runner::write_cfd_pictures(&out, &name, &c, cfd, &field_dir)?;
@@ -387,11 +387,11 @@ fn real_main(cli: Cli) -> Result<()> {
                 out!("{}", serde_json::to_string_pretty(&v)?);
             } else {
                 out!("derived (SI units):");
-                print!("{}", output::derived_text(&a.derived));
+                put(&output::derived_text(&a.derived));
             }
             if c.fluid.model == capsule::case::FluidKind::Cfd {
                 drop(a);
-                print!("{}", cfd::describe(&c)?);
+                put(&cfd::describe(&c)?);
             }
         }
         Command::Coil { case, out } => {

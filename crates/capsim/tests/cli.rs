@@ -416,4 +416,26 @@ fn a_closed_standard_output_is_no_panic() {
         assert!(!err.contains("panicked"), "{err}");
         assert!(o.status.success(), "status {:?}: {err}", o.status);
     }
+    // `capsim check ... | head -1` proper: the reader takes the first line and goes;
+    // the CFD check then sets up and times its grid for a while before it writes the
+    // rest, so that later write surely meets the closed pipe (every write of the
+    // command's output must take the guarded path)
+    for _ in 0..2 {
+        use std::io::BufRead as _;
+        let mut child = capsim()
+            .args(["check", "--set", "fluid.model=cfd"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut first)
+            .unwrap();
+        assert!(first.contains("valid"), "{first}");
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(o.status.success(), "status {:?}: {err}", o.status);
+    }
 }

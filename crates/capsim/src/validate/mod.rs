@@ -81,7 +81,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
     s.write_verdicts();
     let path = dir.join(format!("{name}.md"));
     write_atomic(&path, s.text.as_bytes())?;
-    print!("{}", s.text);
+    crate::put(&s.text);
     eprintln!("wrote {}", path.display());
     finish(&s)
 }

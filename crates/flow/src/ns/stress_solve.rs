@@ -9,10 +9,10 @@
 //! definite (rho_f > 0, the stress term is -D^T mu D).
 //!
 //! The Krylov solver applies the operator a dozen or more times per solve, so it is
-//! assembled once per step (both stages of the step share mu) from the stencil of [`Solver::stress_stencil`] (the same
-//! description the explicit step and the residual apply matrix-free): a fixed number
-//! of (column, coefficient) pairs per face, the boundary ghosts' rules folded into the
-//! coefficients. The vectors, paddings and the matrix live in a [`StressScratch`] kept
+//! assembled once per step (both stages of the step share mu) from the stencil of
+//! [`Solver::stress_stencil`] (the same description the explicit step and the residual
+//! apply matrix-free): a fixed number of (column, coefficient) pairs per face, the
+//! boundary ghosts' rules folded into the coefficients. The vectors, paddings and the matrix live in a [`StressScratch`] kept
 //! by the solver, so that a step allocates nothing here once the first one has sized
 //! them.
 

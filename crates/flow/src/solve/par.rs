@@ -11,7 +11,7 @@ use rayon::prelude::*;
 /// reductions use their own fixed chunks.
 const TASK_CELLS: usize = 2048;
 
-/// Rows per parallel task, so that each task has at least [`TASK_CELLS`] cells.
+/// Rows per parallel task, so that each task has at least `TASK_CELLS` (2 048) cells.
 #[inline]
 pub fn min_rows(row_len: usize) -> usize {
     if cfg!(miri) {
