@@ -43,12 +43,33 @@ pub fn on_workers<R: Send>(f: impl FnOnce() -> R + Send) -> R {
 pub(crate) trait Values {
     /// The value at index i (panics out of range, as slice indexing does).
     fn at(&self, i: usize) -> f64;
+
+    /// The value at index i, unchecked: for the stencil loops' interior cells, whose
+    /// neighbours' indices are in range by construction (checked once per loop).
+    ///
+    /// # Safety
+    /// i must be less than the length.
+    unsafe fn at_unchecked(&self, i: usize) -> f64;
+
+    /// The number of values.
+    fn len(&self) -> usize;
 }
 
 impl Values for [f64] {
     #[inline]
     fn at(&self, i: usize) -> f64 {
         self[i]
+    }
+
+    #[inline]
+    unsafe fn at_unchecked(&self, i: usize) -> f64 {
+        // SAFETY: i < len (the caller's contract).
+        unsafe { *self.get_unchecked(i) }
+    }
+
+    #[inline]
+    fn len(&self) -> usize {
+        <[f64]>::len(self)
     }
 }
 
@@ -99,6 +120,19 @@ impl Values for ColourView<'_> {
         assert!(i < self.len, "index {i} out of range {}", self.len);
         // SAFETY: in bounds; no other thread writes element i (contract of `new`).
         unsafe { self.ptr.add(i).read() }
+    }
+
+    #[inline]
+    unsafe fn at_unchecked(&self, i: usize) -> f64 {
+        debug_assert!(i < self.len);
+        // SAFETY: i < len (the caller's contract); no other thread writes element i
+        // (contract of `new`).
+        unsafe { self.ptr.add(i).read() }
+    }
+
+    #[inline]
+    fn len(&self) -> usize {
+        self.len
     }
 }
 

@@ -6,6 +6,16 @@ use crate::grid::bc::Side;
 use crate::solve::par::{min_rows, ColourView, Values};
 use rayon::prelude::*;
 
+/// Row (j, k) of a level, for [`Level::offdiag_in`].
+struct Row {
+    c0: usize,
+    fx0: usize,
+    fy0: usize,
+    interior: bool,
+    three: bool,
+    h2: f64,
+}
+
 /// One multigrid level.
 #[derive(Debug, Clone)]
 pub struct Level {
@@ -203,6 +213,73 @@ impl Level {
         }
     }
 
+    /// Panics unless `x` and the face coefficients have this level's sizes, which the
+    /// unchecked reads of [`Level::offdiag_in`] rely on.
+    fn check_lengths(&self, x: &[f64]) {
+        let n = self.n;
+        assert_eq!(
+            x.len(),
+            self.cells(),
+            "vector length against the level's cells"
+        );
+        for a in 0..self.dims() {
+            let mut e = n;
+            e[a] += 1;
+            assert_eq!(
+                self.beta[a].len(),
+                e[0] * e[1] * e[2],
+                "face coefficients along {a}"
+            );
+        }
+    }
+
+    /// What [`Level::offdiag_in`] needs of row (j, k): its first cell and faces, and
+    /// whether its interior cells have every face neighbour inside the grid.
+    #[inline]
+    fn row(&self, j: usize, k: usize) -> Row {
+        let n = &self.n;
+        let three = self.dims() == 3;
+        Row {
+            c0: cidx(n, 0, j, k),
+            fx0: fidx(n, 0, 0, j, k),
+            fy0: fidx(n, 1, 0, j, k),
+            interior: j > 0 && j + 1 < n[1] && (!three || (k > 0 && k + 1 < n[2])),
+            three,
+            h2: self.h * self.h,
+        }
+    }
+
+    /// [`Level::offdiag`] at cell (i, j, k) of row `rw`. Interior cells take a path
+    /// without bounds checks or index arithmetic, with the same products and sums in
+    /// the same order as `offdiag`'s (the same bits); the smoothing and the residual
+    /// spend most of a V-cycle here.
+    #[inline(always)]
+    fn offdiag_in<V: Values + ?Sized>(&self, p: &V, i: usize, j: usize, k: usize, rw: &Row) -> f64 {
+        if !(rw.interior && i > 0 && i + 1 < self.n[0]) {
+            return self.offdiag(p, i, j, k);
+        }
+        let n = &self.n;
+        let (c, fx, fy) = (rw.c0 + i, rw.fx0 + i, rw.fy0 + i);
+        debug_assert!(p.len() == self.cells());
+        // SAFETY: (i, j, k) is interior, so c -+ 1, c -+ n0 (and c -+ n0 n1 in 3-D) are
+        // cells and fx, fx + 1, fy, fy + n0, c, c + n0 n1 are faces of the grid;
+        // `check_lengths` asserted that p and beta have those sizes.
+        unsafe {
+            let (bx, by) = (&self.beta[0], &self.beta[1]);
+            let mut s = bx.get_unchecked(fx) * p.at_unchecked(c - 1)
+                + bx.get_unchecked(fx + 1) * p.at_unchecked(c + 1);
+            s += by.get_unchecked(fy) * p.at_unchecked(c - n[0])
+                + by.get_unchecked(fy + n[0]) * p.at_unchecked(c + n[0]);
+            if rw.three {
+                let bz = &self.beta[2];
+                let nxy = n[0] * n[1];
+                s += bz.get_unchecked(c) * p.at_unchecked(c - nxy)
+                    + bz.get_unchecked(c + nxy) * p.at_unchecked(c + nxy);
+            }
+            s / rw.h2
+        }
+    }
+
     /// Off-diagonal part at cell (i, j, k): sum of beta_f p_nb / h^2.
     #[inline]
     fn offdiag<V: Values + ?Sized>(&self, p: &V, i: usize, j: usize, k: usize) -> f64 {
@@ -240,14 +317,16 @@ impl Level {
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         let n = self.n;
         let d = &self.d;
+        self.check_lengths(x);
         y.par_chunks_mut(n[0])
             .with_min_len(min_rows(n[0]))
             .enumerate()
             .for_each(|(row, yr)| {
                 let (j, k) = (row % n[1], row / n[1]);
+                let rw = self.row(j, k);
                 for (i, yv) in yr.iter_mut().enumerate() {
-                    let c = cidx(&n, i, j, k);
-                    *yv = d[c] * x[c] - self.offdiag(x, i, j, k);
+                    let c = rw.c0 + i;
+                    *yv = d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw);
                 }
             });
     }
@@ -256,14 +335,16 @@ impl Level {
     pub fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
         let n = self.n;
         let d = &self.d;
+        self.check_lengths(x);
         r.par_chunks_mut(n[0])
             .with_min_len(min_rows(n[0]))
             .enumerate()
             .for_each(|(row, rr)| {
                 let (j, k) = (row % n[1], row / n[1]);
+                let rw = self.row(j, k);
                 for (i, rv) in rr.iter_mut().enumerate() {
-                    let c = cidx(&n, i, j, k);
-                    *rv = b[c] - (d[c] * x[c] - self.offdiag(x, i, j, k));
+                    let c = rw.c0 + i;
+                    *rv = b[c] - (d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw));
                 }
             });
     }
@@ -276,6 +357,7 @@ impl Level {
         // level (only ever a small coarsest one) is swept by one thread.
         let proper = (1..3)
             .all(|a| !(self.sides[2 * a] == Side::Periodic && n[a] > 1 && !n[a].is_multiple_of(2)));
+        self.check_lengths(x);
         for colour in [order, 1 - order] {
             // SAFETY: a parallel pass writes only cells with (i + j + k) % 2 == colour,
             // each from the task of its row, and reads only their face neighbours, which
@@ -284,11 +366,15 @@ impl Level {
             let sweep_row = |row: usize| {
                 let (j, k) = (row % n[1], row / n[1]);
                 let start = (colour + j + k) % 2;
+                let rw = self.row(j, k);
                 let mut i = start;
                 while i < n[0] {
-                    let c = cidx(&n, i, j, k);
+                    let c = rw.c0 + i;
                     if self.inv_d[c] > 0.0 {
-                        xs.set(c, (b[c] + self.offdiag(&xs, i, j, k)) * self.inv_d[c]);
+                        xs.set(
+                            c,
+                            (b[c] + self.offdiag_in(&xs, i, j, k, &rw)) * self.inv_d[c],
+                        );
                     }
                     i += 2;
                 }
