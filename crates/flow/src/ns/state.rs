@@ -6,7 +6,7 @@
 //! with its ghost liquid (and the ghost's share of each cut cell) and the VOF's sweep
 //! order, the domain sides (their velocities
 //! may change during a run), the body force, the bodies' velocities and the Galerkin
-//! lag. Rebuilt on restore: the face densities and viscosities and the material
+//! lag, the implicit viscous solve's warm starts. Rebuilt on restore: the face densities and viscosities and the material
 //! fractions (functions of the liquid fraction), the pressure multigrid. Not saved: the
 //! set-up itself (grid, fluids, bodies' shapes, step control): restore into a solver
 //! built the same way.
@@ -42,6 +42,11 @@ pub struct FlowState {
     pub mg_lag: (usize, Option<usize>),
     /// Iterations of the last pressure solve (the Galerkin rebuild test reads it).
     pub last_iterations: usize,
+    /// The implicit viscous solve's warm starts: per stage, the last correction and
+    /// its step \[s\] (empty: both stages start cold, as in a state saved before they
+    /// existed).
+    #[serde(default)]
+    pub stress_warm: Vec<(f64, Vec<f64>)>,
 }
 
 impl Solver {
@@ -68,6 +73,7 @@ impl Solver {
             }),
             mg_lag: self.mg_lag,
             last_iterations: self.last_solve.iterations,
+            stress_warm: self.stress_scratch.warm.to_vec(),
         }
     }
 
@@ -125,6 +131,10 @@ impl Solver {
         }
         self.mg_lag = st.mg_lag;
         self.last_solve.iterations = st.last_iterations;
+        self.stress_scratch.warm = match st.stress_warm.as_slice() {
+            [a, b] => [a.clone(), b.clone()],
+            _ => Default::default(),
+        };
         self.update_properties();
         self.rebuild_mg();
         Ok(())

@@ -41,6 +41,11 @@ pub(crate) struct StressScratch {
     matrix: StressMatrix,
     /// rho_f per flat face (x faces, then y, then z).
     rho_flat: Vec<f64>,
+    /// The operator applied to the starting guess.
+    ax: Vec<f64>,
+    /// The last solved correction of each stage (first, second) and its step: the next
+    /// solve of that stage starts from it (see [`StressScratch::warm`]).
+    pub(crate) warm: [(f64, Vec<f64>); 2],
 }
 
 /// The homogeneous stress divergence div tau on the flat face vector (x faces, then
@@ -237,6 +242,8 @@ impl Solver {
             pv,
             matrix,
             rho_flat,
+            ax,
+            warm,
         } = sc;
         // the operator's viscosities, the paddings' ghost sources and the assembled
         // operator, once per step (both stages share mu)
@@ -328,6 +335,24 @@ impl Solver {
             tol: 1e-11,
             max_iter: 2000,
         };
+        // Warm start: the correction is dt times the viscous acceleration, which
+        // changes little from one step to the next, so the last correction of the same
+        // stage, scaled by the step ratio, is a good first guess; the solve then finds
+        // only its error (A x = r - A x0), to the same absolute tolerance.
+        let (dt0, x0) = &mut warm[usize::from(same_viscosity)];
+        let warm_start = x0.len() == r.len() && *dt0 > 0.0;
+        if warm_start {
+            let scale = dt / *dt0;
+            x0.par_iter_mut()
+                .zip(active.par_iter())
+                .for_each(|(v, &on)| *v = if on { *v * scale } else { 0.0 });
+            ax.clear();
+            ax.resize(r.len(), 0.0);
+            op(x0, ax);
+            r.par_iter_mut()
+                .zip(ax.par_iter())
+                .for_each(|(r, a)| *r -= a);
+        }
         x.clear();
         x.resize(r.len(), 0.0);
         let mut ws = self.krylov.get();
@@ -337,6 +362,14 @@ impl Solver {
         } else {
             krylov::cg(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)?
         };
+        if warm_start {
+            x.par_iter_mut()
+                .zip(x0.par_iter())
+                .for_each(|(x, g)| *x += g);
+        }
+        x0.clear();
+        x0.extend_from_slice(x);
+        *dt0 = dt;
         let mut k = 0;
         for c in [&mut w.x, &mut w.y, &mut w.z] {
             for v in c.iter_mut() {
