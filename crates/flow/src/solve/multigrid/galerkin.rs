@@ -213,16 +213,31 @@ impl Stencil {
     /// out_c = f(c, (A x)_c) for every cell, in parallel over rows.
     fn map_rows(&self, x: &[f64], out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
         let n = self.n;
+        let row_body = |row: usize, o: &mut [f64]| {
+            let (j, k) = (row % n[1], row / n[1]);
+            for (i, v) in o.iter_mut().enumerate() {
+                let c = cidx(&n, i, j, k);
+                *v = f(c, self.row_dot(x, [i, j, k], c));
+            }
+        };
+        if self.one_task() {
+            out.chunks_mut(n[0])
+                .enumerate()
+                .for_each(|(row, o)| row_body(row, o));
+            return;
+        }
         out.par_chunks_mut(n[0])
             .with_min_len(self.min_rows())
             .enumerate()
-            .for_each(|(row, o)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                for (i, v) in o.iter_mut().enumerate() {
-                    let c = cidx(&n, i, j, k);
-                    *v = f(c, self.row_dot(x, [i, j, k], c));
-                }
-            });
+            .for_each(|(row, o)| row_body(row, o));
+    }
+
+    /// Whether the level is one parallel task anyway: its loops then run without
+    /// rayon's set-up (the coarsest level is swept a hundred times per cycle, 27
+    /// colours each; each colour's few cells cost less than starting a parallel loop).
+    /// Only the speed differs: within a colour no cell reads another of its colour.
+    fn one_task(&self) -> bool {
+        self.n[1] * self.n[2] <= self.min_rows()
     }
 
     /// y = A x.
@@ -264,21 +279,27 @@ impl Stencil {
                 // SAFETY: this pass writes only cells of one colour, each from the task
                 // that owns its row, and reads only cells of other colours (`proper`).
                 let xs = unsafe { ColourView::new(x) };
-                (0..n[1] * n[2])
-                    .into_par_iter()
-                    .with_min_len(self.min_rows())
-                    .filter(|row| in_colour(*row, cj, ck))
-                    .for_each(|row| {
-                        let (j, k) = (row % n[1], row / n[1]);
-                        let mut i = ci;
-                        while i < n[0] {
-                            let c = cidx(&n, i, j, k);
-                            let v =
-                                xs.at(c) + (b[c] - self.row_dot(&xs, [i, j, k], c)) * self.inv_d[c];
-                            xs.set(c, v);
-                            i += span[0];
-                        }
-                    });
+                let sweep_row = |row: usize| {
+                    let (j, k) = (row % n[1], row / n[1]);
+                    let mut i = ci;
+                    while i < n[0] {
+                        let c = cidx(&n, i, j, k);
+                        let v = xs.at(c) + (b[c] - self.row_dot(&xs, [i, j, k], c)) * self.inv_d[c];
+                        xs.set(c, v);
+                        i += span[0];
+                    }
+                };
+                if self.one_task() {
+                    (0..n[1] * n[2])
+                        .filter(|row| in_colour(*row, cj, ck))
+                        .for_each(sweep_row);
+                } else {
+                    (0..n[1] * n[2])
+                        .into_par_iter()
+                        .with_min_len(self.min_rows())
+                        .filter(|row| in_colour(*row, cj, ck))
+                        .for_each(sweep_row);
+                }
                 continue;
             }
             let xr: &[f64] = x;

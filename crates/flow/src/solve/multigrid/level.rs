@@ -213,6 +213,13 @@ impl Level {
         }
     }
 
+    /// Whether the level's rows make one parallel task anyway: its loops then run
+    /// without rayon's set-up (the coarsest level is swept a hundred times per cycle).
+    /// Only the speed differs (a colour's cells do not read each other).
+    fn one_task(&self) -> bool {
+        self.n[1] * self.n[2] <= min_rows(self.n[0])
+    }
+
     /// Panics unless `x` and the face coefficients have this level's sizes, which the
     /// unchecked reads of [`Level::offdiag_in`] rely on.
     fn check_lengths(&self, x: &[f64]) {
@@ -318,17 +325,24 @@ impl Level {
         let n = self.n;
         let d = &self.d;
         self.check_lengths(x);
-        y.par_chunks_mut(n[0])
-            .with_min_len(min_rows(n[0]))
-            .enumerate()
-            .for_each(|(row, yr)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                let rw = self.row(j, k);
-                for (i, yv) in yr.iter_mut().enumerate() {
-                    let c = rw.c0 + i;
-                    *yv = d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw);
-                }
-            });
+        let body = |row: usize, yr: &mut [f64]| {
+            let (j, k) = (row % n[1], row / n[1]);
+            let rw = self.row(j, k);
+            for (i, yv) in yr.iter_mut().enumerate() {
+                let c = rw.c0 + i;
+                *yv = d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw);
+            }
+        };
+        if self.one_task() {
+            y.chunks_mut(n[0])
+                .enumerate()
+                .for_each(|(row, yr)| body(row, yr));
+        } else {
+            y.par_chunks_mut(n[0])
+                .with_min_len(min_rows(n[0]))
+                .enumerate()
+                .for_each(|(row, yr)| body(row, yr));
+        }
     }
 
     /// r = b - A x.
@@ -336,17 +350,24 @@ impl Level {
         let n = self.n;
         let d = &self.d;
         self.check_lengths(x);
-        r.par_chunks_mut(n[0])
-            .with_min_len(min_rows(n[0]))
-            .enumerate()
-            .for_each(|(row, rr)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                let rw = self.row(j, k);
-                for (i, rv) in rr.iter_mut().enumerate() {
-                    let c = rw.c0 + i;
-                    *rv = b[c] - (d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw));
-                }
-            });
+        let body = |row: usize, rr: &mut [f64]| {
+            let (j, k) = (row % n[1], row / n[1]);
+            let rw = self.row(j, k);
+            for (i, rv) in rr.iter_mut().enumerate() {
+                let c = rw.c0 + i;
+                *rv = b[c] - (d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw));
+            }
+        };
+        if self.one_task() {
+            r.chunks_mut(n[0])
+                .enumerate()
+                .for_each(|(row, rr)| body(row, rr));
+        } else {
+            r.par_chunks_mut(n[0])
+                .with_min_len(min_rows(n[0]))
+                .enumerate()
+                .for_each(|(row, rr)| body(row, rr));
+        }
     }
 
     /// One red-black Gauss-Seidel sweep; `order` 0 = red first, 1 = black first.
@@ -379,7 +400,7 @@ impl Level {
                     i += 2;
                 }
             };
-            if proper {
+            if proper && !self.one_task() {
                 (0..n[1] * n[2])
                     .into_par_iter()
                     .with_min_len(min_rows(n[0]))

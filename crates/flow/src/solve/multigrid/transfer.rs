@@ -217,27 +217,52 @@ impl Multigrid {
             f.sides[2] == Side::Periodic,
             f.sides[4] == Side::Periodic,
         ];
-        rc.iter_mut().for_each(|x| *x = 0.0);
         let near = (self.prolongation == Prolongation::Operator).then_some(&self.near[l][..]);
         let w = |a: usize, idx: [usize; 3]| axis_weights(near, &n, a, idx, &r, &nc, &per);
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
-                    let v = rf[cidx(&n, i, j, k)] / vol;
-                    for &(ck, ak) in &wk {
-                        if ak == 0.0 {
+        // A scatter, made parallel over blocks of coarse planes along the slowest axis
+        // s (z, or y in 2-D): each task walks the fine cells in the serial order, skips
+        // the fine planes whose interpolation reaches none of its coarse planes, and
+        // adds only the terms that land in its block. Every coarse value so receives
+        // the same terms in the same order as a single serial sweep would add them
+        // (the same bits on any number of threads).
+        let s_ax = if n[2] > 1 { 2 } else { 1 };
+        let plane = if s_ax == 2 { nc[0] * nc[1] } else { nc[0] };
+        let per_task = min_rows(plane).max(1);
+        rc.par_chunks_mut(plane * per_task)
+            .enumerate()
+            .for_each(|(task, out)| {
+                out.iter_mut().for_each(|x| *x = 0.0);
+                let first = task * per_task;
+                let last = first + out.len() / plane;
+                let base = first * plane;
+                let mine = |c: usize| (first..last).contains(&c);
+                for k in 0..n[2] {
+                    for j in 0..n[1] {
+                        let q = if s_ax == 2 { k } else { j };
+                        let reach = linear_weights(s_ax, q, &r, &nc, &per);
+                        if !mine(reach[0].0) && !mine(reach[1].0) {
                             continue;
                         }
-                        for &(cj, aj) in &wj {
-                            for &(ci, ai) in &wi {
-                                rc[cidx(&nc, ci, cj, ck)] += ai * aj * ak * v;
+                        for i in 0..n[0] {
+                            let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
+                            let v = rf[cidx(&n, i, j, k)] / vol;
+                            for &(ck, ak) in &wk {
+                                if ak == 0.0 || (s_ax == 2 && !mine(ck)) {
+                                    continue;
+                                }
+                                for &(cj, aj) in &wj {
+                                    if s_ax == 1 && !mine(cj) {
+                                        continue;
+                                    }
+                                    for &(ci, ai) in &wi {
+                                        out[cidx(&nc, ci, cj, ck) - base] += ai * aj * ak * v;
+                                    }
+                                }
                             }
                         }
                     }
                 }
-            }
-        }
+            });
     }
 
     /// x_f += P e_c, cell-centred linear interpolation (weights 3/4, 1/4 per
