@@ -322,51 +322,37 @@ impl Level {
 
     /// y = A x.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let n = self.n;
-        let d = &self.d;
-        self.check_lengths(x);
-        let body = |row: usize, yr: &mut [f64]| {
-            let (j, k) = (row % n[1], row / n[1]);
-            let rw = self.row(j, k);
-            for (i, yv) in yr.iter_mut().enumerate() {
-                let c = rw.c0 + i;
-                *yv = d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw);
-            }
-        };
-        if self.one_task() {
-            y.chunks_mut(n[0])
-                .enumerate()
-                .for_each(|(row, yr)| body(row, yr));
-        } else {
-            y.par_chunks_mut(n[0])
-                .with_min_len(min_rows(n[0]))
-                .enumerate()
-                .for_each(|(row, yr)| body(row, yr));
-        }
+        self.map_rows(x, y, |_, ax| ax);
     }
 
     /// r = b - A x.
     pub fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
+        self.map_rows(x, r, |c, ax| b[c] - ax);
+    }
+
+    /// out_c = f(c, (A x)_c) for every cell, in parallel over rows (serially when the
+    /// level is one task anyway).
+    fn map_rows(&self, x: &[f64], out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
         let n = self.n;
         let d = &self.d;
         self.check_lengths(x);
-        let body = |row: usize, rr: &mut [f64]| {
+        let body = |row: usize, o: &mut [f64]| {
             let (j, k) = (row % n[1], row / n[1]);
             let rw = self.row(j, k);
-            for (i, rv) in rr.iter_mut().enumerate() {
+            for (i, v) in o.iter_mut().enumerate() {
                 let c = rw.c0 + i;
-                *rv = b[c] - (d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw));
+                *v = f(c, d[c] * x[c] - self.offdiag_in(x, i, j, k, &rw));
             }
         };
         if self.one_task() {
-            r.chunks_mut(n[0])
+            out.chunks_mut(n[0])
                 .enumerate()
-                .for_each(|(row, rr)| body(row, rr));
+                .for_each(|(row, o)| body(row, o));
         } else {
-            r.par_chunks_mut(n[0])
+            out.par_chunks_mut(n[0])
                 .with_min_len(min_rows(n[0]))
                 .enumerate()
-                .for_each(|(row, rr)| body(row, rr));
+                .for_each(|(row, o)| body(row, o));
         }
     }
 
