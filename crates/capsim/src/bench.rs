@@ -23,7 +23,10 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// `[fluid.cfd]` defaults), the capsule towed at
 /// the baseline's speed scale (20 mm/s) for `couplings` coupling intervals after one to
 /// settle the start, timed on `threads` threads. Returns the line
-/// `bench capsule-3d threads=N cells=C steps=S cell-steps/s=R`.
+/// `bench capsule-3d threads=N cells=C steps=S cell-steps/s=R` and a second one with
+/// the timed steps' linear solves (pressure and implicit viscous) and their mean
+/// Krylov iterations per solve (`pressure-iterations`, `viscous-iterations`), the
+/// figures a speed change of the solvers moves.
 pub fn capsule_bench(case: &Case, threads: usize, couplings: usize) -> Result<String> {
     use capsule::fluid::{FluidModel, ShellMotion};
     let pool = rayon::ThreadPoolBuilder::new()
@@ -45,16 +48,27 @@ pub fn capsule_bench(case: &Case, threads: usize, couplings: usize) -> Result<St
         };
         f.advance(&motion(0))?;
         let s0 = f.stats().steps;
+        let c0 = f.solve_counts();
         let t = Instant::now();
         for k in 1..=couplings {
             f.advance(&motion(k))?;
         }
         let el = t.elapsed().as_secs_f64();
         let steps = f.stats().steps - s0;
+        let c1 = f.solve_counts();
+        let per = |its: usize, n: usize| its as f64 / n.max(1) as f64;
+        let (np, nv) = (
+            c1.pressure_solves - c0.pressure_solves,
+            c1.viscous_solves - c0.viscous_solves,
+        );
         let cells = f.cells();
         Ok(format!(
-            "bench capsule-3d threads={threads} cells={cells} steps={steps} cell-steps/s={:.3e}",
-            (cells * steps) as f64 / el
+            "bench capsule-3d threads={threads} cells={cells} steps={steps} cell-steps/s={:.3e}\n\
+             bench capsule-3d threads={threads} pressure-solves={np} pressure-iterations={:.1} \
+             viscous-solves={nv} viscous-iterations={:.1}",
+            (cells * steps) as f64 / el,
+            per(c1.pressure_iterations - c0.pressure_iterations, np),
+            per(c1.viscous_iterations - c0.viscous_iterations, nv),
         ))
     })
 }
@@ -239,19 +253,34 @@ pub fn run(repeats: usize, flow: bool) -> Result<()> {
 mod capsule_bench_tests {
     #[test]
     fn the_capsule_benchmark_prints_its_line() {
-        let l = super::capsule_bench(&capsule::case::Case::default(), 1, 2).unwrap();
-        let parts: Vec<&str> = l.split(' ').collect();
-        assert_eq!(&parts[..2], &["bench", "capsule-3d"], "{l}");
-        let field = |k: &str| -> f64 {
-            parts
+        let out = super::capsule_bench(&capsule::case::Case::default(), 1, 2).unwrap();
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 2, "{out}");
+        let fields = |l: &str| -> Vec<(String, f64)> {
+            let parts: Vec<&str> = l.split(' ').collect();
+            assert_eq!(&parts[..2], &["bench", "capsule-3d"], "{l}");
+            parts[2..]
                 .iter()
-                .find_map(|p| p.strip_prefix(&format!("{k}=")))
-                .unwrap()
-                .parse()
-                .unwrap()
+                .map(|p| {
+                    let (k, v) = p.split_once('=').unwrap();
+                    (k.to_string(), v.parse().unwrap())
+                })
+                .collect()
         };
-        assert_eq!(field("threads"), 1.0);
-        assert!(field("cells") > 1000.0 && field("steps") >= 2.0);
-        assert!(field("cell-steps/s") > 0.0, "{l}");
+        let (a, b) = (fields(lines[0]), fields(lines[1]));
+        let get = |f: &[(String, f64)], k: &str| f.iter().find(|(n, _)| n == k).unwrap().1;
+        let keys: Vec<&str> = a.iter().map(|(k, _)| k.as_str()).collect();
+        assert_eq!(keys, ["threads", "cells", "steps", "cell-steps/s"], "{out}");
+        assert_eq!(get(&a, "threads"), 1.0);
+        let steps = get(&a, "steps");
+        assert!(get(&a, "cells") > 1000.0 && steps >= 2.0);
+        assert!(get(&a, "cell-steps/s") > 0.0, "{out}");
+        // two stages per step, each with one implicit viscous solve and one projection
+        // (plus any added-mass solve)
+        assert_eq!(get(&b, "viscous-solves"), 2.0 * steps, "{out}");
+        assert!(get(&b, "pressure-solves") >= 2.0 * steps, "{out}");
+        // mean iterations per solve
+        assert!(get(&b, "pressure-iterations") >= 1.0, "{out}");
+        assert!(get(&b, "viscous-iterations") >= 1.0, "{out}");
     }
 }

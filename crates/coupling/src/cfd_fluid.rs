@@ -230,6 +230,12 @@ impl CfdFluid {
         self.mem.stats
     }
 
+    /// The flow solver's linear solves and iterations so far (a performance diagnostic;
+    /// counted from this process's start of the run, not restored by `--resume`).
+    pub fn solve_counts(&self) -> flow::SolveCounts {
+        self.solver.solve_counts
+    }
+
     /// Cells of the (half) grid.
     pub fn cells(&self) -> usize {
         self.layout.grid.cells()

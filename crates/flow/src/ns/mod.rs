@@ -146,6 +146,9 @@ pub struct Solver {
     mg_lag: (usize, Option<usize>),
     /// Statistics of the last pressure solve.
     pub last_solve: SolveStats,
+    /// Linear solves and their iterations since the solver was built (a diagnostic for
+    /// performance work; not part of the saved state).
+    pub solve_counts: SolveCounts,
     /// Two-phase state (None: single phase with `fluid`).
     pub two_phase: Option<TwoPhase>,
     /// Advection scheme.
@@ -174,6 +177,19 @@ pub struct Solver {
     /// The projection's vectors (divergence, right-hand side, correction), kept
     /// between steps.
     pub(crate) project_scratch: [Vec<f64>; 3],
+}
+
+/// Linear solves a solver has done and their Krylov iterations, summed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolveCounts {
+    /// Pressure solves (projections, added-mass solves).
+    pub pressure_solves: usize,
+    /// Their flexible-CG iterations (one V-cycle each).
+    pub pressure_iterations: usize,
+    /// Implicit two-phase viscous solves (two per step).
+    pub viscous_solves: usize,
+    /// Their CG / BiCGSTAB iterations.
+    pub viscous_iterations: usize,
 }
 
 /// Two immiscible fluids: the liquid where the volume fraction is 1.
@@ -257,6 +273,7 @@ impl Solver {
             mg,
             mg_lag: (0, None),
             last_solve: SolveStats::default(),
+            solve_counts: SolveCounts::default(),
             two_phase: None,
             advection: Advection::Central,
             face_rho,

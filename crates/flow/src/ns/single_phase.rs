@@ -148,6 +148,8 @@ impl Solver {
             self.project_scratch = [div, b, phi];
             return Err(e.into());
         }
+        self.solve_counts.pressure_solves += 1;
+        self.solve_counts.pressure_iterations += self.last_solve.iterations;
         if self.mg.is_galerkin() {
             self.mg_lag.0 += 1;
             self.mg_lag.1.get_or_insert(self.last_solve.iterations);

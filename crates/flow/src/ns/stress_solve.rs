@@ -217,6 +217,10 @@ impl Solver {
         let mut sc = std::mem::take(&mut self.stress_scratch);
         let out = self.implicit_stress_with(&mut sc, w, rho, mu, dt, same_viscosity);
         self.stress_scratch = sc;
+        if let Ok(it) = out {
+            self.solve_counts.viscous_solves += 1;
+            self.solve_counts.viscous_iterations += it;
+        }
         out
     }
 
