@@ -34,18 +34,24 @@ pub(super) fn settling_section(s: &mut Report, quick: bool) -> Result<()> {
     // 4.3 cells per radius that case runs in the embedded-bodies section already
     let u_steady = if quick {
         let steady = flow::cases::bodies::sphere_in_tube(0.3, n)?;
-        steady.k_exact / steady.k
+        Some(steady.k_exact / steady.k)
     } else {
-        f64::NAN
+        None
+    };
+    // the steady columns: a value on the quick grid, a pointer to where it is otherwise
+    let (steady_u, steady_ratio) = match u_steady {
+        Some(u) => (format!("{u:.4}"), format!("{:+.2e}", r.u_end / u - 1.0)),
+        None => (
+            "quick grid only".to_string(),
+            "(see `sphere-in-tube`)".to_string(),
+        ),
     };
     let _ = writeln!(
         s,
-        "| {:.1} | {:.4} | 1 | {:+.2} % | {:.4} | {:+.2e} | {:.3} | {:.0e} | {el:.0} s |\n",
+        "| {:.1} | {:.4} | 1 | {:+.2} % | {steady_u} | {steady_ratio} | {:.3} | {:.0e} | {el:.0} s |\n",
         r.cells_per_radius,
         r.u_end,
         100.0 * r.rel_error(),
-        u_steady,
-        r.u_end / u_steady - 1.0,
         r.added_mass_coefficient,
         r.last_change
     );
@@ -59,7 +65,7 @@ pub(super) fn settling_section(s: &mut Report, quick: bool) -> Result<()> {
         Target::AtMost(0.02),
         !quick,
     );
-    if quick {
+    if let Some(u_steady) = u_steady {
         s.check(
             "settling-sphere",
             format!(
