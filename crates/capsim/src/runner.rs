@@ -42,8 +42,10 @@ pub struct CheckpointFile {
     pub checkpoint: capsule::simulation::Checkpoint,
 }
 
-/// The version [`CheckpointFile`]s are written with.
-pub const CHECKPOINT_VERSION: u32 = 2;
+/// The version [`CheckpointFile`]s are written with. Bumped whenever a saved state's
+/// layout changes (bincode is not self-describing: an older layout would not read back);
+/// 3: the flow state carries the implicit viscous solve's warm starts.
+pub const CHECKPOINT_VERSION: u32 = 3;
 
 impl CheckpointFile {
     /// Reads a checkpoint file.

@@ -43,8 +43,9 @@ pub struct FlowState {
     /// Iterations of the last pressure solve (the Galerkin rebuild test reads it).
     pub last_iterations: usize,
     /// The implicit viscous solve's warm starts: per stage, the last correction and
-    /// its step \[s\] (empty: both stages start cold, as in a state saved before they
-    /// existed).
+    /// its step \[s\] (empty: both stages start cold). A field added in session 17: a
+    /// state saved in a binary format before it does not read back (`capsim` refuses such
+    /// checkpoints by their version).
     #[serde(default)]
     pub stress_warm: Vec<(f64, Vec<f64>)>,
 }
