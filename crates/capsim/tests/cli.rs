@@ -244,6 +244,26 @@ fn a_killed_cfd_run_resumes_to_the_same_bits() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("stopped after the checkpoint"));
     assert!(killed.join("default.checkpoint").exists());
     assert!(!killed.join("default.csv").exists());
+    // a checkpoint of another layout version (its first 4 bytes, little-endian) is
+    // refused with the version in the message, not misread
+    let mut bytes = std::fs::read(killed.join("default.checkpoint")).unwrap();
+    let version = u32::from_le_bytes(bytes[..4].try_into().unwrap());
+    bytes[..4].copy_from_slice(&(version - 1).to_le_bytes());
+    let old = tmpdir("resume-old-version");
+    std::fs::write(old.join("default.checkpoint"), &bytes).unwrap();
+    let o = capsim()
+        .args(["run", "--resume"])
+        .arg(old.join("default.checkpoint"))
+        .arg("--out")
+        .arg(&old)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("checkpoint version {}", version - 1)),
+        "{err}"
+    );
     // the case comes from the checkpoint
     let o = capsim()
         .args(["run", "--resume"])
