@@ -6,10 +6,10 @@
 //! with its ghost liquid (and the ghost's share of each cut cell) and the VOF's sweep
 //! order, the domain sides (their velocities
 //! may change during a run), the body force, the bodies' velocities and the Galerkin
-//! lag, the implicit viscous solve's warm starts. Rebuilt on restore: the face densities and viscosities and the material
-//! fractions (functions of the liquid fraction), the pressure multigrid. Not saved: the
-//! set-up itself (grid, fluids, bodies' shapes, step control): restore into a solver
-//! built the same way.
+//! lag, the implicit viscous solve's warm starts. Rebuilt on restore: the face
+//! densities and viscosities and the material fractions (functions of the liquid
+//! fraction), the pressure multigrid. Not saved: the set-up itself (grid, fluids,
+//! bodies' shapes, step control): restore into a solver built the same way.
 
 use super::{FlowError, Solver};
 use crate::grid::bc::Bc;

@@ -12,9 +12,10 @@
 //! assembled once per step (both stages of the step share mu) from the stencil of
 //! [`Solver::stress_stencil`] (the same description the explicit step and the residual
 //! apply matrix-free): a fixed number of (column, coefficient) pairs per face, the
-//! boundary ghosts' rules folded into the coefficients. The vectors, paddings and the matrix live in a [`StressScratch`] kept
-//! by the solver, so that a step allocates nothing here once the first one has sized
-//! them.
+//! boundary ghosts' rules folded into the coefficients. Each stage's solve starts from
+//! that stage's last correction (a warm start, saved with the run's state). The
+//! vectors, paddings and the matrix live in a [`StressScratch`] kept by the solver, so
+//! that a step allocates nothing here once the first one has sized them.
 
 use super::padded::Padded;
 use super::{FlowError, Solver};

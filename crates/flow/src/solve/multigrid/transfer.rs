@@ -227,7 +227,9 @@ impl Multigrid {
         // (the same bits on any number of threads).
         let s_ax = if n[2] > 1 { 2 } else { 1 };
         let plane = if s_ax == 2 { nc[0] * nc[1] } else { nc[0] };
-        let per_task = min_rows(plane).max(1);
+        // tasks sized by the fine cells they walk (vol per coarse cell), as the other
+        // loops are by their cells
+        let per_task = min_rows(plane * r[0] * r[1] * r[2]);
         rc.par_chunks_mut(plane * per_task)
             .enumerate()
             .for_each(|(task, out)| {
