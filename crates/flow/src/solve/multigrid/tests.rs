@@ -236,3 +236,142 @@ fn an_odd_axis_is_kept_while_the_others_are_coarsened() {
     let stats = mg.solve(&mut x, &b, 1e-10, 100).unwrap();
     assert!(stats.iterations <= 20, "{} iterations", stats.iterations);
 }
+
+/// The plain serial loops that [`Multigrid::prolong_add`] and the symmetric
+/// [`Multigrid::restrict`] must reproduce bit for bit: per fine cell the three axes'
+/// weights from [`transfer::axis_weights`], the eight products in the order z, y, x.
+fn reference_transfers(mg: &Multigrid, l: usize, rf: &[f64], ec: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    use level::cidx;
+    let (f, c) = (&mg.levels[l], &mg.levels[l + 1]);
+    let (n, nc) = (f.n, c.n);
+    let r = [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]];
+    let vol = (r[0] * r[1] * r[2]) as f64;
+    let per = [0, 2, 4].map(|s| f.sides[s] == Side::Periodic);
+    let near = (mg.prolongation == Prolongation::Operator).then_some(&mg.near[l][..]);
+    let w = |a: usize, idx: [usize; 3]| transfer::axis_weights(near, &n, a, idx, &r, &nc, &per);
+    let mut rc = vec![0.0; c.cells()];
+    let mut xf = vec![0.0; f.cells()];
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
+                let v = rf[cidx(&n, i, j, k)] / vol;
+                let mut s = 0.0;
+                for &(ck, ak) in &wk {
+                    if ak == 0.0 {
+                        continue;
+                    }
+                    for &(cj, aj) in &wj {
+                        for &(ci, ai) in &wi {
+                            rc[cidx(&nc, ci, cj, ck)] += ai * aj * ak * v;
+                            s += ai * aj * ak * ec[cidx(&nc, ci, cj, ck)];
+                        }
+                    }
+                }
+                xf[cidx(&n, i, j, k)] += s;
+            }
+        }
+    }
+    (rc, xf)
+}
+
+/// Levels with a density jump, periodic and odd (kept) axes, 2-D and 3-D, for the
+/// transfer tests.
+fn transfer_levels() -> Vec<Level> {
+    let beta = |x: [f64; 3]| if x[0] < 0.45 && x[1] > 0.2 { 1e-3 } else { 1.0 };
+    let mut mixed = [Side::Neumann; 6];
+    mixed[0] = Side::Periodic;
+    mixed[1] = Side::Periodic;
+    mixed[4] = Side::Dirichlet;
+    mixed[5] = Side::Dirichlet;
+    vec![
+        Level::from_coefficient([16, 12, 8], 0.1, &beta, [Side::Neumann; 6]),
+        Level::from_coefficient([16, 12, 8], 0.1, &beta, mixed),
+        Level::from_coefficient([8, 5, 4], 0.1, &beta, mixed),
+        Level::from_coefficient([16, 8, 1], 0.1, &beta, mixed),
+        Level::from_coefficient([12, 20, 1], 0.1, &beta, [Side::Neumann; 6]),
+    ]
+}
+
+#[test]
+fn transfers_equal_the_plain_serial_loops_on_one_and_two_threads() {
+    for fine in transfer_levels() {
+        for mode in [Prolongation::Operator, Prolongation::Linear] {
+            let mut mg = Multigrid::new(fine.clone());
+            mg.prolongation = mode;
+            mg.symmetric = true;
+            for l in 0..mg.levels.len() - 1 {
+                let (nf, nc) = (mg.levels[l].cells(), mg.levels[l + 1].cells());
+                let (rf, ec) = (noise(nf, l + 3), noise(nc, l + 9));
+                let (want_rc, want_xf) = reference_transfers(&mg, l, &rf, &ec);
+                for threads in [1, 2] {
+                    let (rc, xf) = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .unwrap()
+                        .install(|| {
+                            let mut rc = vec![0.0; nc];
+                            mg.restrict(l, &rf, &mut rc);
+                            let mut xf = vec![0.0; nf];
+                            mg.prolong_add(l, &ec, &mut xf);
+                            (rc, xf)
+                        });
+                    let same =
+                        |p: &[f64], q: &[f64]| p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits());
+                    let what = format!("n = {:?}, level {l}, {mode:?}, {threads} threads", fine.n);
+                    assert!(same(&rc, &want_rc), "restriction differs: {what}");
+                    assert!(same(&xf, &want_xf), "prolongation differs: {what}");
+                }
+            }
+        }
+    }
+}
+
+/// Timing probe, not a test of correctness:
+/// `cargo test --release -p flow --lib transfer_timing -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn transfer_timing() {
+    let beta = |x: [f64; 3]| if x[1] < 1.4 { 1e-3 } else { 1.0 };
+    let mut mg = Multigrid::new(Level::from_coefficient(
+        [160, 28, 16],
+        0.1,
+        &beta,
+        [Side::Neumann; 6],
+    ));
+    mg.symmetric = true;
+    let (nf, nc) = (mg.levels[0].cells(), mg.levels[1].cells());
+    let (rf, ec) = (noise(nf, 1), noise(nc, 2));
+    let (mut rc, mut xf) = (vec![0.0; nc], vec![0.0; nf]);
+    for threads in [1, 2] {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let reps = 300;
+                let t = std::time::Instant::now();
+                for _ in 0..reps {
+                    mg.restrict(0, &rf, &mut rc);
+                }
+                let tr = t.elapsed().as_secs_f64() / reps as f64;
+                let t = std::time::Instant::now();
+                for _ in 0..reps {
+                    mg.prolong_add(0, &ec, &mut xf);
+                }
+                let tp = t.elapsed().as_secs_f64() / reps as f64;
+                let mut res = vec![0.0; nf];
+                let t = std::time::Instant::now();
+                for _ in 0..reps {
+                    mg.levels[0].residual(&xf, &rf, &mut res);
+                }
+                let tres = t.elapsed().as_secs_f64() / reps as f64;
+                println!(
+                    "{threads} threads, {nf} cells: restrict {:.1} us, prolong {:.1} us, residual {:.1} us",
+                    tr * 1e6,
+                    tp * 1e6,
+                    tres * 1e6
+                );
+            });
+    }
+}

@@ -100,7 +100,7 @@ fn operator_weights(
 /// Interpolation weights of fine cell `idx` along axis a: [`linear_weights`]' coarse
 /// cells with the tabulated operator-dependent weights when `near` is given.
 #[inline]
-fn axis_weights(
+pub(super) fn axis_weights(
     near: Option<&[[f64; 3]]>,
     n: &[usize; 3],
     a: usize,
@@ -116,6 +116,39 @@ fn axis_weights(
             [(geo[0].0, w), (geo[1].0, 1.0 - w)]
         }
         _ => geo,
+    }
+}
+
+/// The three axes' interpolation weights of fine cell `c` (x index i) in a row whose
+/// y and z pairs are `gj` and `gk` ([`linear_weights`]): [`axis_weights`] with the
+/// row's pairs computed once.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn row_weights(
+    near: Option<&[[f64; 3]]>,
+    c: usize,
+    i: usize,
+    gj: [(usize, f64); 2],
+    gk: [(usize, f64); 2],
+    r: &[usize; 3],
+    nc: &[usize; 3],
+    per: &[bool; 3],
+) -> [[(usize, f64); 2]; 3] {
+    let gi = linear_weights(0, i, r, nc, per);
+    match near {
+        Some(t) => {
+            let w = t[c];
+            #[inline(always)]
+            fn pick(g: [(usize, f64); 2], r: usize, w: f64) -> [(usize, f64); 2] {
+                if r == 2 && g[0].0 != g[1].0 {
+                    [(g[0].0, w), (g[1].0, 1.0 - w)]
+                } else {
+                    g
+                }
+            }
+            [pick(gi, r[0], w[0]), pick(gj, r[1], w[1]), pick(gk, r[2], w[2])]
+        }
+        None => [gi, gj, gk],
     }
 }
 
@@ -218,7 +251,6 @@ impl Multigrid {
             f.sides[4] == Side::Periodic,
         ];
         let near = (self.prolongation == Prolongation::Operator).then_some(&self.near[l][..]);
-        let w = |a: usize, idx: [usize; 3]| axis_weights(near, &n, a, idx, &r, &nc, &per);
         // A scatter, made parallel over blocks of coarse planes along the slowest axis
         // s (z, or y in 2-D): each task walks the fine cells in the serial order, skips
         // the fine planes whose interpolation reaches none of its coarse planes, and
@@ -227,9 +259,13 @@ impl Multigrid {
         // (the same bits on any number of threads).
         let s_ax = if n[2] > 1 { 2 } else { 1 };
         let plane = if s_ax == 2 { nc[0] * nc[1] } else { nc[0] };
-        // tasks sized by the fine cells they walk (vol per coarse cell), as the other
-        // loops are by their cells
-        let per_task = min_rows(plane * r[0] * r[1] * r[2]);
+        // Tasks sized by the fine cells they walk (vol per coarse cell), as the other
+        // loops are by their cells, but no more tasks than threads: a task also walks
+        // the fine planes on either side of its block (the interpolation reaches one
+        // coarse plane further), which at one coarse plane per task doubled the work.
+        let planes = rc.len() / plane;
+        let per_task = min_rows(plane * r[0] * r[1] * r[2])
+            .max(planes.div_ceil(rayon::current_num_threads()));
         rc.par_chunks_mut(plane * per_task)
             .enumerate()
             .for_each(|(task, out)| {
@@ -240,24 +276,38 @@ impl Multigrid {
                 let mine = |c: usize| (first..last).contains(&c);
                 for k in 0..n[2] {
                     for j in 0..n[1] {
-                        let q = if s_ax == 2 { k } else { j };
-                        let reach = linear_weights(s_ax, q, &r, &nc, &per);
+                        // the y and z pairs' coarse cells depend on the row only
+                        let (gj, gk) = (
+                            linear_weights(1, j, &r, &nc, &per),
+                            linear_weights(2, k, &r, &nc, &per),
+                        );
+                        let reach = if s_ax == 2 { gk } else { gj };
                         if !mine(reach[0].0) && !mine(reach[1].0) {
                             continue;
                         }
-                        for i in 0..n[0] {
-                            let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
-                            let v = rf[cidx(&n, i, j, k)] / vol;
-                            for &(ck, ak) in &wk {
-                                if ak == 0.0 || (s_ax == 2 && !mine(ck)) {
+                        // where each (z, y) pair's coarse row starts in `out`, None
+                        // outside this task's block
+                        let start = |ck: usize, cj: usize| {
+                            let c = if s_ax == 2 { ck } else { cj };
+                            mine(c).then(|| cidx(&nc, 0, cj, ck) - base)
+                        };
+                        let rows = [
+                            [start(gk[0].0, gj[0].0), start(gk[0].0, gj[1].0)],
+                            [start(gk[1].0, gj[0].0), start(gk[1].0, gj[1].0)],
+                        ];
+                        let c0 = cidx(&n, 0, j, k);
+                        let rrow = &rf[c0..c0 + n[0]];
+                        for (i, &rv) in rrow.iter().enumerate() {
+                            let [wi, wj, wk] = row_weights(near, c0 + i, i, gj, gk, &r, &nc, &per);
+                            let v = rv / vol;
+                            for (&(_, ak), rk) in wk.iter().zip(&rows) {
+                                if ak == 0.0 {
                                     continue;
                                 }
-                                for &(cj, aj) in &wj {
-                                    if s_ax == 1 && !mine(cj) {
-                                        continue;
-                                    }
+                                for (&(_, aj), row) in wj.iter().zip(rk) {
+                                    let Some(row) = *row else { continue };
                                     for &(ci, ai) in &wi {
-                                        out[cidx(&nc, ci, cj, ck) - base] += ai * aj * ak * v;
+                                        out[row + ci] += ai * aj * ak * v;
                                     }
                                 }
                             }
@@ -291,23 +341,32 @@ impl Multigrid {
                 });
             return;
         }
+        let near = (mode == Prolongation::Operator).then_some(&self.near[l][..]);
         xf.par_chunks_mut(n[0])
             .with_min_len(min_rows(n[0]))
             .enumerate()
             .for_each(|(row, out)| {
                 let (j, k) = (row % n[1], row / n[1]);
-                let near = (mode == Prolongation::Operator).then_some(&self.near[l][..]);
-                let w = |a: usize, idx: [usize; 3]| axis_weights(near, &n, a, idx, &r, &nc, &per);
+                // the y and z pairs' coarse cells depend on the row only
+                let (gj, gk) = (
+                    linear_weights(1, j, &r, &nc, &per),
+                    linear_weights(2, k, &r, &nc, &per),
+                );
+                let rows = [
+                    [cidx(&nc, 0, gj[0].0, gk[0].0), cidx(&nc, 0, gj[1].0, gk[0].0)],
+                    [cidx(&nc, 0, gj[0].0, gk[1].0), cidx(&nc, 0, gj[1].0, gk[1].0)],
+                ];
+                let c0 = cidx(&n, 0, j, k);
                 for (i, o) in out.iter_mut().enumerate() {
-                    let (wi, wj, wk) = (w(0, [i, j, k]), w(1, [i, j, k]), w(2, [i, j, k]));
+                    let [wi, wj, wk] = row_weights(near, c0 + i, i, gj, gk, &r, &nc, &per);
                     let mut s = 0.0;
-                    for &(ck, ak) in &wk {
+                    for (&(_, ak), rk) in wk.iter().zip(&rows) {
                         if ak == 0.0 {
                             continue;
                         }
-                        for &(cj, aj) in &wj {
+                        for (&(_, aj), &row) in wj.iter().zip(rk) {
                             for &(ci, ai) in &wi {
-                                s += ai * aj * ak * ec[cidx(&nc, ci, cj, ck)];
+                                s += ai * aj * ak * ec[row + ci];
                             }
                         }
                     }
