@@ -354,9 +354,8 @@ impl Solver {
             let nf = nfs[a];
             let sh = shape(a);
             let rels = &m.rel[m.lines[a].2..];
-            let in_grid = |b: usize, q: [isize; 3]| {
-                (0..3).all(|x| q[x] >= 0 && q[x] < nfs[b][x] as isize)
-            };
+            let in_grid =
+                |b: usize, q: [isize; 3]| (0..3).all(|x| q[x] >= 0 && q[x] < nfs[b][x] as isize);
             c.par_chunks_mut(nf[0] * width)
                 .zip(k.par_chunks_mut(nf[0] * width))
                 .zip(act.par_chunks_mut(nf[0]))
@@ -718,7 +717,11 @@ mod tests {
                     } else {
                         0.0
                     };
-                    assert_eq!(o.to_bits(), want.to_bits(), "row {row}: product {o}, rows {want}");
+                    assert_eq!(
+                        o.to_bits(),
+                        want.to_bits(),
+                        "row {row}: product {o}, rows {want}"
+                    );
                 }
                 let regular = m.regular.iter().filter(|&&r| r).count();
                 assert!(

@@ -289,7 +289,7 @@ impl Level {
 
     /// Off-diagonal part at cell (i, j, k): sum of beta_f p_nb / h^2.
     #[inline]
-    fn offdiag<V: Values + ?Sized>(&self, p: &V, i: usize, j: usize, k: usize) -> f64 {
+    pub(super) fn offdiag<V: Values + ?Sized>(&self, p: &V, i: usize, j: usize, k: usize) -> f64 {
         let h2 = self.h * self.h;
         let n = &self.n;
         let three = self.dims() == 3;
@@ -308,13 +308,43 @@ impl Level {
             }
             return s / h2;
         }
+        // Cells on the boundary: the neighbours that [`Level::neighbour`] finds, added
+        // in its order (axis by axis, low side first), with the indices stepped by
+        // strides instead of recomputed per face.
+        let c = cidx(n, i, j, k);
+        let idx = [i, j, k];
+        let cstride = [1, n[0], n[0] * n[1]];
+        let faces = [
+            (fidx(n, 0, i, j, k), 1),
+            (fidx(n, 1, i, j, k), n[0]),
+            (c, n[0] * n[1]),
+        ];
         let mut s = 0.0;
         for a in 0..self.dims() {
-            for side in 0..2 {
-                let (b, nb, _) = self.neighbour(a, side, i, j, k);
-                if let Some(q) = nb {
-                    s += b * p.at(q);
-                }
+            let (m, x, st) = (n[a], idx[a], cstride[a]);
+            let (lo_per, hi_per) = (
+                self.sides[2 * a] == Side::Periodic,
+                self.sides[2 * a + 1] == Side::Periodic,
+            );
+            if m == 1 && lo_per {
+                continue;
+            }
+            let (f, fs) = faces[a];
+            let lo = if x > 0 {
+                Some(c - st)
+            } else {
+                lo_per.then(|| c + (m - 1) * st)
+            };
+            if let Some(q) = lo {
+                s += self.beta[a][f] * p.at(q);
+            }
+            let hi = if x + 1 < m {
+                Some(c + st)
+            } else {
+                hi_per.then(|| c - (m - 1) * st)
+            };
+            if let Some(q) = hi {
+                s += self.beta[a][f + fs] * p.at(q);
             }
         }
         s / h2

@@ -316,8 +316,9 @@ fn transfers_equal_the_plain_serial_loops_on_one_and_two_threads() {
                             mg.prolong_add(l, &ec, &mut xf);
                             (rc, xf)
                         });
-                    let same =
-                        |p: &[f64], q: &[f64]| p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits());
+                    let same = |p: &[f64], q: &[f64]| {
+                        p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits())
+                    };
                     let what = format!("n = {:?}, level {l}, {mode:?}, {threads} threads", fine.n);
                     assert!(same(&rc, &want_rc), "restriction differs: {what}");
                     assert!(same(&xf, &want_xf), "prolongation differs: {what}");
@@ -373,5 +374,52 @@ fn transfer_timing() {
                     tres * 1e6
                 );
             });
+    }
+}
+
+#[test]
+fn boundary_cells_sum_the_neighbours_that_neighbour_finds() {
+    // the boundary cells' fast path against the face-by-face definition, bit for bit:
+    // Neumann, Dirichlet and periodic sides, a 2-D level, axes of one and two cells
+    let beta = |x: [f64; 3]| 1.0 + x[0] + 10.0 * x[1] * x[1] + 3.0 * x[2];
+    let mut levels = transfer_levels();
+    let mut per = [Side::Periodic; 6];
+    per[2] = Side::Dirichlet;
+    levels.push(Level::from_coefficient([2, 3, 2], 0.1, &beta, per));
+    levels.push(Level::from_coefficient(
+        [5, 1, 4],
+        0.1,
+        &beta,
+        [Side::Periodic; 6],
+    ));
+    levels.push(Level::from_coefficient([6, 4, 1], 0.1, &beta, per));
+    for lev in levels {
+        let n = lev.n;
+        let p = noise(lev.cells(), 7);
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let mut want = 0.0;
+                    for a in 0..lev.dims() {
+                        for side in 0..2 {
+                            let (b, nb, _) = lev.neighbour(a, side, i, j, k);
+                            if let Some(q) = nb {
+                                want += b * p[q];
+                            }
+                        }
+                    }
+                    let want = want / (lev.h * lev.h);
+                    let interior = i > 0
+                        && i + 1 < n[0]
+                        && j > 0
+                        && j + 1 < n[1]
+                        && (lev.dims() == 2 || (k > 0 && k + 1 < n[2]));
+                    if !interior {
+                        let got = lev.offdiag(&p[..], i, j, k);
+                        assert_eq!(got.to_bits(), want.to_bits(), "n = {n:?}, cell {i} {j} {k}");
+                    }
+                }
+            }
+        }
     }
 }

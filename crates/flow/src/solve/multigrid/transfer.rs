@@ -146,7 +146,11 @@ fn row_weights(
                     g
                 }
             }
-            [pick(gi, r[0], w[0]), pick(gj, r[1], w[1]), pick(gk, r[2], w[2])]
+            [
+                pick(gi, r[0], w[0]),
+                pick(gj, r[1], w[1]),
+                pick(gk, r[2], w[2]),
+            ]
         }
         None => [gi, gj, gk],
     }
@@ -264,8 +268,8 @@ impl Multigrid {
         // the fine planes on either side of its block (the interpolation reaches one
         // coarse plane further), which at one coarse plane per task doubled the work.
         let planes = rc.len() / plane;
-        let per_task = min_rows(plane * r[0] * r[1] * r[2])
-            .max(planes.div_ceil(rayon::current_num_threads()));
+        let per_task =
+            min_rows(plane * r[0] * r[1] * r[2]).max(planes.div_ceil(rayon::current_num_threads()));
         rc.par_chunks_mut(plane * per_task)
             .enumerate()
             .for_each(|(task, out)| {
@@ -353,8 +357,14 @@ impl Multigrid {
                     linear_weights(2, k, &r, &nc, &per),
                 );
                 let rows = [
-                    [cidx(&nc, 0, gj[0].0, gk[0].0), cidx(&nc, 0, gj[1].0, gk[0].0)],
-                    [cidx(&nc, 0, gj[0].0, gk[1].0), cidx(&nc, 0, gj[1].0, gk[1].0)],
+                    [
+                        cidx(&nc, 0, gj[0].0, gk[0].0),
+                        cidx(&nc, 0, gj[1].0, gk[0].0),
+                    ],
+                    [
+                        cidx(&nc, 0, gj[0].0, gk[1].0),
+                        cidx(&nc, 0, gj[1].0, gk[1].0),
+                    ],
                 ];
                 let c0 = cidx(&n, 0, j, k);
                 for (i, o) in out.iter_mut().enumerate() {
