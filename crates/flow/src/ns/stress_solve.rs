@@ -589,6 +589,100 @@ mod tests {
     use crate::bodies::{shapes::Shape, Body};
     use crate::{Fluid, Grid};
 
+    /// The test problem: a variable viscosity (liquid below, a mixture above), an
+    /// embedded ball, mixed sides; pseudo-random face densities and velocities.
+    struct Problem {
+        s: Solver,
+        mus: [Vec<[f64; 6]>; 3],
+        plans: [Vec<(u32, u8)>; 3],
+        hom: [Bc; 6],
+        rho: FaceFields,
+        q: FaceFields,
+    }
+
+    fn problem(g: Grid, periodic_x: bool) -> Problem {
+        let bc = crate::ns::mixed_sides(periodic_x, Bc::Symmetry, 0.4);
+        let liquid = Fluid {
+            rho: 1000.0,
+            mu: 0.3,
+        };
+        let gas = Fluid {
+            rho: 1.2,
+            mu: 1.8e-5,
+        };
+        let mut s = Solver::new(g, bc, liquid);
+        let c = (0..g.nx * g.ny * g.nz)
+            .map(|i| {
+                if (i / g.nx) % g.ny < g.ny / 2 {
+                    1.0
+                } else {
+                    0.3
+                }
+            })
+            .collect();
+        s.set_two_phase(c, liquid, gas);
+        let centre = [0.52, 0.41, 0.3];
+        s.set_embedded(
+            vec![Body {
+                shape: Shape::Sphere {
+                    centre,
+                    radius: 0.23,
+                },
+                velocity: [0.2, -0.1, 0.05],
+            }],
+            3,
+        );
+        let tp = s.two_phase.as_ref().unwrap();
+        let mu_cells: Vec<f64> = s
+            .material_fraction()
+            .iter()
+            .map(|&x| tp.viscosity(x))
+            .collect();
+        let mu = Padded::new(s.n(), g.is_2d(), |q| s.cell_at(&mu_cells, q));
+        let dims = s.dims();
+        let n = s.n();
+        let mut mus: [Vec<[f64; 6]>; 3] = Default::default();
+        let mut plans: [Vec<(u32, u8)>; 3] = Default::default();
+        for a in 0..dims {
+            let mut nf = n;
+            nf[a] += 1;
+            for f in 0..nf[0] * nf[1] * nf[2] {
+                let (i, j, k) = (f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1]));
+                mus[a].push(s.face_viscosities(&mu, a, [i as isize, j as isize, k as isize]));
+            }
+            let (extent, direct) = s.padding_layout(&s.bc, a);
+            Padded::plan(
+                extent,
+                g.is_2d(),
+                direct,
+                |q| s.vel_source(&s.bc, a, q),
+                &mut plans[a],
+            );
+        }
+        let hom = s.homogeneous_bc();
+        let mut rho = FaceFields::filled(&g, 0.0);
+        let mut q = FaceFields::filled(&g, 0.0);
+        let mut i = 0;
+        for (r, x) in [&mut rho.x, &mut rho.y, &mut rho.z]
+            .into_iter()
+            .zip([&mut q.x, &mut q.y, &mut q.z])
+        {
+            for (r, x) in r.iter_mut().zip(x.iter_mut()) {
+                *r = 1.0 + ((i * 104729) % 997) as f64;
+                *x = ((i * 7919) % 1009) as f64 / 1009.0 - 0.5;
+                i += 1;
+            }
+        }
+        Problem {
+            s,
+            mus,
+            plans,
+            hom,
+            rho,
+            q,
+        }
+    }
+
     /// The assembled operator is the matrix-free one: on pseudo-random vectors both give
     /// rho q - dt div tau(q) to round-off, with a variable viscosity, an embedded ball
     /// (Shortley-Weller rows), periodic, moving-wall, symmetry and pool sides, on both
@@ -598,82 +692,14 @@ mod tests {
     fn assembled_stress_operator_equals_the_matrix_free_one() {
         for g in [Grid::new_3d(10, 8, 6, 0.1), Grid::new_2d(12, 8, 0.1)] {
             for periodic_x in [false, true] {
-                let bc = crate::ns::mixed_sides(periodic_x, Bc::Symmetry, 0.4);
-                let liquid = Fluid {
-                    rho: 1000.0,
-                    mu: 0.3,
-                };
-                let gas = Fluid {
-                    rho: 1.2,
-                    mu: 1.8e-5,
-                };
-                let mut s = Solver::new(g, bc, liquid);
-                let c = (0..g.nx * g.ny * g.nz)
-                    .map(|i| {
-                        if (i / g.nx) % g.ny < g.ny / 2 {
-                            1.0
-                        } else {
-                            0.3
-                        }
-                    })
-                    .collect();
-                s.set_two_phase(c, liquid, gas);
-                let centre = [0.52, 0.41, 0.3];
-                s.set_embedded(
-                    vec![Body {
-                        shape: Shape::Sphere {
-                            centre,
-                            radius: 0.23,
-                        },
-                        velocity: [0.2, -0.1, 0.05],
-                    }],
-                    3,
-                );
-                let tp = s.two_phase.as_ref().unwrap();
-                let mu_cells: Vec<f64> = s
-                    .material_fraction()
-                    .iter()
-                    .map(|&x| tp.viscosity(x))
-                    .collect();
-                let mu = Padded::new(s.n(), g.is_2d(), |q| s.cell_at(&mu_cells, q));
-                let dims = s.dims();
-                let n = s.n();
-                let mut mus: [Vec<[f64; 6]>; 3] = Default::default();
-                let mut plans: [Vec<(u32, u8)>; 3] = Default::default();
-                for a in 0..dims {
-                    let mut nf = n;
-                    nf[a] += 1;
-                    for f in 0..nf[0] * nf[1] * nf[2] {
-                        let (i, j, k) = (f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1]));
-                        mus[a].push(s.face_viscosities(
-                            &mu,
-                            a,
-                            [i as isize, j as isize, k as isize],
-                        ));
-                    }
-                    let (extent, direct) = s.padding_layout(&s.bc, a);
-                    Padded::plan(
-                        extent,
-                        g.is_2d(),
-                        direct,
-                        |q| s.vel_source(&s.bc, a, q),
-                        &mut plans[a],
-                    );
-                }
-                let hom = s.homogeneous_bc();
-                let mut rho = FaceFields::filled(&g, 0.0);
-                let mut q = FaceFields::filled(&g, 0.0);
-                let mut i = 0;
-                for (r, x) in [&mut rho.x, &mut rho.y, &mut rho.z]
-                    .into_iter()
-                    .zip([&mut q.x, &mut q.y, &mut q.z])
-                {
-                    for (r, x) in r.iter_mut().zip(x.iter_mut()) {
-                        *r = 1.0 + ((i * 104729) % 997) as f64;
-                        *x = ((i * 7919) % 1009) as f64 / 1009.0 - 0.5;
-                        i += 1;
-                    }
-                }
+                let Problem {
+                    s,
+                    mus,
+                    plans,
+                    hom,
+                    rho,
+                    q,
+                } = problem(g, periodic_x);
                 let dt = 1e-3;
                 let (mut pv, mut want) = (Default::default(), FaceFields::default());
                 s.apply_stress(&q, &hom, true, &rho, &mus, &plans, dt, &mut pv, &mut want);
@@ -730,5 +756,65 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Timing probe, not a test of correctness: the product against the plain fold
+    /// over every row's pairs, 160 x 28 x 16 cells.
+    /// `cargo test --release -p flow --lib stress_product_timing -- --ignored --nocapture`
+    #[test]
+    #[ignore]
+    fn stress_product_timing() {
+        let Problem {
+            s,
+            mus,
+            hom,
+            rho,
+            q,
+            ..
+        } = problem(Grid::new_3d(160, 28, 16, 0.1), false);
+        let lens = [q.x.len(), q.y.len(), q.z.len()];
+        let mut m = StressMatrix::default();
+        s.assemble_stress(&mus, &hom, lens, &mut m);
+        let flat: Vec<f64> = q.values().collect();
+        let rho_flat: Vec<f64> = rho.values().collect();
+        let mut out = vec![0.0; flat.len()];
+        // the two alternated in rounds, medians (this machine's speed drifts)
+        let reps = 10;
+        let (mut compact, mut pairs) = (Vec::new(), Vec::new());
+        for _ in 0..15 {
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                m.product(&rho_flat, 1e-3, &flat, &mut out);
+            }
+            compact.push(t.elapsed().as_secs_f64() / reps as f64);
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                for (row, y) in out.iter_mut().enumerate() {
+                    if !m.active[row] {
+                        *y = 0.0;
+                        continue;
+                    }
+                    let base = row * m.width;
+                    let st = m.cols[base..base + m.width]
+                        .iter()
+                        .zip(&m.coefs[base..base + m.width])
+                        .fold(0.0, |s, (&c, &k)| s + k * flat[c as usize]);
+                    *y = rho_flat[row] * flat[row] - 1e-3 * st;
+                }
+            }
+            pairs.push(t.elapsed().as_secs_f64() / reps as f64);
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let (compact, pairs) = (median(&mut compact), median(&mut pairs));
+        let regular = m.regular.iter().filter(|&&r| r).count();
+        println!(
+            "{} rows ({regular} regular): product {:.0} us, pairs {:.0} us",
+            flat.len(),
+            compact * 1e6,
+            pairs * 1e6
+        );
     }
 }
