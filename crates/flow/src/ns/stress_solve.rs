@@ -108,18 +108,17 @@ const REGULAR_TERMS: [(usize, bool); super::stress::STENCIL_TERMS] = [
     (6, false),
 ];
 
-/// [`REGULAR_TERMS`] on a 2-D grid (one other axis; the own value is the fifth).
-const REGULAR_TERMS_2D: [(usize, bool); super::stress::STENCIL_TERMS_2D] = [
-    (0, false),
-    (1, false),
-    (2, false),
-    (3, false),
-    (2, false),
-    (2, true),
-    (3, true),
-    (3, false),
-    (4, false),
-];
+/// [`REGULAR_TERMS`] on a 2-D grid: the terms of the one other axis, then the own
+/// value (the fifth distinct value).
+const REGULAR_TERMS_2D: [(usize, bool); super::stress::STENCIL_TERMS_2D] = {
+    let mut t = [(4, false); super::stress::STENCIL_TERMS_2D];
+    let mut i = 0;
+    while i + 1 < t.len() {
+        t[i] = REGULAR_TERMS[i];
+        i += 1;
+    }
+    t
+};
 
 /// The stress divergence of a regular row: the assembled row's fold, term by term in
 /// the same order with the same coefficients (`pattern` picks each from `w`).
