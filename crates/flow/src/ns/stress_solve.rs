@@ -57,8 +57,8 @@ pub(crate) struct StressScratch {
 /// embedded wall and no boundary ghost enters. Their columns are the row's position
 /// plus offsets fixed along a grid line (`rel`), and their fifteen coefficients take
 /// seven distinct values ([`REGULAR_TERMS`]), so the product reads those seven
-/// (`compact`) instead of the row's pairs: ~60 instead of ~180 bytes per row for the
-/// one kernel of the solve that is bound by memory. The assembly checks each row
+/// (`compact`) instead of the row's pairs: ~60 instead of ~180 bytes per row, the
+/// solve's largest data stream. The assembly checks each row
 /// against that form (columns and coefficients bit for bit), so the product gives the
 /// same bits either way; rows that do not fit use their pairs.
 #[derive(Debug, Default)]
