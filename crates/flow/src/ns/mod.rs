@@ -24,6 +24,7 @@ mod setup;
 mod single_phase;
 pub mod state;
 mod stress;
+mod stress_matrix;
 mod stress_solve;
 pub mod two_phase;
 mod viscous;
