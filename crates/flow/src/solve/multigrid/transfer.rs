@@ -111,11 +111,19 @@ pub(super) fn axis_weights(
 ) -> [(usize, f64); 2] {
     let geo = linear_weights(a, idx[a], r, nc, per);
     match near {
-        Some(t) if r[a] == 2 && geo[0].0 != geo[1].0 => {
-            let w = t[cidx(n, idx[0], idx[1], idx[2])][a];
-            [(geo[0].0, w), (geo[1].0, 1.0 - w)]
-        }
-        _ => geo,
+        Some(t) => tabulated(geo, r[a], t[cidx(n, idx[0], idx[1], idx[2])][a]),
+        None => geo,
+    }
+}
+
+/// The pair `g` of [`linear_weights`] with the tabulated weight w of its own coarse cell,
+/// where the axis is coarsened (`r` = 2) and the pair has two cells.
+#[inline(always)]
+fn tabulated(g: [(usize, f64); 2], r: usize, w: f64) -> [(usize, f64); 2] {
+    if r == 2 && g[0].0 != g[1].0 {
+        [(g[0].0, w), (g[1].0, 1.0 - w)]
+    } else {
+        g
     }
 }
 
@@ -138,18 +146,10 @@ fn row_weights(
     match near {
         Some(t) => {
             let w = t[c];
-            #[inline(always)]
-            fn pick(g: [(usize, f64); 2], r: usize, w: f64) -> [(usize, f64); 2] {
-                if r == 2 && g[0].0 != g[1].0 {
-                    [(g[0].0, w), (g[1].0, 1.0 - w)]
-                } else {
-                    g
-                }
-            }
             [
-                pick(gi, r[0], w[0]),
-                pick(gj, r[1], w[1]),
-                pick(gk, r[2], w[2]),
+                tabulated(gi, r[0], w[0]),
+                tabulated(gj, r[1], w[1]),
+                tabulated(gk, r[2], w[2]),
             ]
         }
         None => [gi, gj, gk],
