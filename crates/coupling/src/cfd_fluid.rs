@@ -270,7 +270,7 @@ impl CfdFluid {
 
     /// Reads the loads of the current flow; `a` is the acceleration the flow felt.
     fn read_loads(&mut self, a: f64) {
-        let forces = self.solver.body_forces([0.0; 3]);
+        let (forces, pressures) = self.solver.body_loads([0.0; 3]);
         let b = forces[CAPSULE.0];
         self.mem.last_pressure = 2.0 * b.pressure[0];
         self.mem.last_viscous = 2.0 * b.viscous[0];
@@ -282,12 +282,7 @@ impl CfdFluid {
             max: b.p_max - p_ref,
             mean: b.p_mean - p_ref,
         };
-        let p: Vec<f64> = self
-            .solver
-            .surface_pressures()
-            .iter()
-            .map(|x| x - p_ref)
-            .collect();
+        let p: Vec<f64> = pressures.iter().map(|x| x - p_ref).collect();
         self.mem.flow_pressure = self.capsule_pieces(&p);
         self.mem.a_flow = a;
     }

@@ -330,6 +330,51 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_wetting_tube_gives_the_same_bits_on_one_and_two_threads() {
+        // Cut cells, contact lines, small-cell merges and the loads: the parallel
+        // blocks (wetting refresh, properties, multigrid set-up, implicit viscosity,
+        // probes) must not depend on the thread count. At 0.25 mm the grid's blocks
+        // split into several tasks.
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let mut sec = TubeSection::new(0.25e-3).unwrap();
+                    let s = &mut sec.solver;
+                    let merges = s.embedded.as_ref().unwrap().wetting.merge.len();
+                    for _ in 0..4 {
+                        let dt = s.stable_dt();
+                        s.step(dt).unwrap();
+                    }
+                    let (forces, pressures) = s.body_loads([0.0; 3]);
+                    assert_eq!(pressures, s.surface_pressures());
+                    assert_eq!(forces, s.body_forces([0.0; 3]));
+                    fn bits(v: impl Iterator<Item = f64>) -> Vec<u64> {
+                        v.map(f64::to_bits).collect()
+                    }
+                    let tp = s.two_phase.as_ref().unwrap();
+                    let out = (
+                        merges,
+                        bits(tp.vof.c.iter().copied()),
+                        bits(s.vel.values()),
+                        bits(s.p.iter().copied()),
+                        bits(pressures.into_iter()),
+                        bits(forces.iter().flat_map(|f| f.total())),
+                    );
+                    out
+                })
+        };
+        let (a, b) = (run(1), run(2));
+        assert!(
+            a.0 > 0,
+            "no small cut cells merge: the test misses that path"
+        );
+        assert!(a == b, "the runs on one and two threads differ");
+    }
+
+    #[test]
     fn filling_a_region_below_a_level_matches_the_flat_fill() {
         // Solver::fill_region samples each open part; below a level it must give the
         // open parts' exact profile fractions of fill_below to its sampling (1/32 of a

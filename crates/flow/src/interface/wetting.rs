@@ -97,25 +97,37 @@ pub(crate) struct WettingScratch {
 fn dilate(
     grid: &Grid,
     r: isize,
-    mark: impl Fn(usize) -> bool,
+    mark: impl Fn(usize) -> bool + Sync,
     out: &mut Vec<bool>,
     tmp: &mut Vec<bool>,
 ) {
     let n = [grid.nx, grid.ny, grid.nz];
     let stride = [1, grid.nx, grid.nx * grid.ny];
-    out.clear();
-    out.extend((0..grid.cells()).map(mark));
+    let chunk = crate::solve::par::min_rows(grid.nx) * grid.nx;
+    fill_cells(out, grid.cells(), chunk, mark);
     let axes = if grid.is_2d() { 2 } else { 3 };
     for a in 0..axes {
         std::mem::swap(out, tmp);
-        out.clear();
-        out.extend((0..grid.cells()).map(|id| {
+        let tmp = &*tmp;
+        fill_cells(out, grid.cells(), chunk, |id| {
             let x = (id / stride[a]) % n[a];
             let lo = x.saturating_sub(r as usize);
             let hi = (x + r as usize).min(n[a] - 1);
             (lo..=hi).any(|y| tmp[id - x * stride[a] + y * stride[a]])
-        }));
+        });
     }
+}
+
+/// `out` = f(id) for the ids 0..cells, in parallel blocks of `chunk` cells (each
+/// value on its own).
+fn fill_cells(out: &mut Vec<bool>, cells: usize, chunk: usize, f: impl Fn(usize) -> bool + Sync) {
+    out.clear();
+    out.resize(cells, false);
+    out.par_chunks_mut(chunk).enumerate().for_each(|(k, part)| {
+        for (o, v) in part.iter_mut().enumerate() {
+            *v = f(k * chunk + o);
+        }
+    });
 }
 
 /// The offsets of the (2 RADIUS + 1)^d neighbourhood sorted by distance, those at the
@@ -289,9 +301,20 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
     // which continues the surface into the solid only approximately, into the target)
     open_part.clear();
     if !band.merge.is_empty() {
-        open_part.extend((0..c0.len()).map(|id| vof.fluid_part_fraction(id, e.fractions.cell[id])));
+        open_part.resize(c0.len(), 0.0);
+        open_part
+            .par_chunks_mut(chunk)
+            .enumerate()
+            .for_each(|(k, part)| {
+                for (o, f) in part.iter_mut().enumerate() {
+                    let id = k * chunk + o;
+                    *f = vof.fluid_part_fraction(id, e.fractions.cell[id]);
+                }
+            });
     }
-    for &(sm, nb) in &band.merge {
+    let open_part = &*open_part;
+    // each pair reads only the start's fractions: all at once, kept in the pairs' order
+    let move_of = |&(sm, nb): &(usize, usize)| -> (usize, usize, f64) {
         let (cs_s, cs_n) = (e.fractions.cell[sm], e.fractions.cell[nb]);
         let (is, inb) = (unflat(sm), unflat(nb));
         let xs = centre(grid, [is[0] as usize, is[1] as usize, is[2] as usize]);
@@ -342,8 +365,9 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
             (cs_n - (c0[nb] - vof.solid_part[nb])).max(0.0)
         };
         let dv = want.clamp(-room, room);
-        moves.push((sm, nb, dv));
-    }
+        (sm, nb, dv)
+    };
+    band.merge.par_iter().map(move_of).collect_into_vec(moves);
     for &(id, part) in updates.iter().flatten() {
         vof.c[id] += part - vof.solid_part[id];
         vof.solid_part[id] = part;

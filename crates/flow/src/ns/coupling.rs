@@ -154,8 +154,9 @@ impl Solver {
         self.apply_normal_bc_to(&mut v);
         let result = self.project(&mut v, 1.0).map(|()| {
             self.vel = v;
-            let f = self.body_forces([0.0; 3])[b].pressure;
-            ([-f[0], -f[1], -f[2]], self.surface_pressures())
+            let (forces, pressures) = self.body_loads([0.0; 3]);
+            let f = forces[b].pressure;
+            ([-f[0], -f[1], -f[2]], pressures)
         });
         if let Some(e) = &mut self.embedded {
             for (body, v) in e.bodies.iter_mut().zip(&saved_bodies) {

@@ -101,8 +101,9 @@ impl Solver {
             return Vec::new();
         };
         let active = self.active_cells();
+        use rayon::prelude::*;
         e.pieces
-            .iter()
+            .par_iter()
             .map(|p| self.piece_pressure(p, active))
             .collect()
     }
@@ -454,8 +455,15 @@ impl Solver {
     /// the piece centroid; viscous: mu (du/dn) |S| with du/dn from
     /// `wall_gradient` (the traction of a rigid no-slip wall).
     pub fn body_forces(&self, reference: [f64; 3]) -> Vec<BodyForce> {
+        self.body_loads(reference).0
+    }
+
+    /// [`Solver::body_forces`] and [`Solver::surface_pressures`] together, each
+    /// piece's pressure probed once (the coupling reads both every interval).
+    pub fn body_loads(&self, reference: [f64; 3]) -> (Vec<BodyForce>, Vec<f64>) {
+        use rayon::prelude::*;
         let Some(e) = &self.embedded else {
-            return Vec::new();
+            return (Vec::new(), Vec::new());
         };
         let active = self.active_cells();
         let mut out = vec![
@@ -470,16 +478,25 @@ impl Solver {
             Some(tp) => tp.viscosity(material[id]),
             None => self.fluid.mu,
         };
-        let fits = e.wall_fit.get_or_init(|| {
-            use rayon::prelude::*;
-            e.pieces.par_iter().map(|p| self.wall_fit(e, p)).collect()
-        });
-        for (p, fit) in e.pieces.iter().zip(fits) {
-            let id = p.cell;
-            let pb = self.piece_pressure(p, active);
+        let fits = e
+            .wall_fit
+            .get_or_init(|| e.pieces.par_iter().map(|p| self.wall_fit(e, p)).collect());
+        // each piece's probe and wall gradient in parallel; the sums below stay in
+        // the pieces' order (the forces' bits do not depend on the thread count)
+        let (pressures, gradients): (Vec<f64>, Vec<[f64; 3]>) = e
+            .pieces
+            .par_iter()
+            .zip(fits.par_iter())
+            .map(|(p, fit)| {
+                (
+                    self.piece_pressure(p, active),
+                    self.wall_gradient(e, p, fit),
+                )
+            })
+            .unzip();
+        for ((p, &pb), dudn) in e.pieces.iter().zip(&pressures).zip(&gradients) {
             let mag = p.area.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let dudn = self.wall_gradient(e, p, fit);
-            let mu = mu_at(id);
+            let mu = mu_at(p.cell);
             let b = &mut out[p.body];
             let mut f = [0.0; 3];
             for a in 0..3 {
@@ -504,7 +521,7 @@ impl Solver {
                 b.p_mean /= b.area;
             }
         }
-        out
+        (out, pressures)
     }
 }
 

@@ -6,6 +6,7 @@ use super::{FlowError, Fluid, Solver, TwoPhase};
 use crate::grid::bc::Bc;
 use crate::grid::{FaceFields, Grid};
 use crate::solve::multigrid::{Level, Multigrid};
+use rayon::prelude::*;
 
 impl Solver {
     /// Makes this a two-phase run with liquid fraction `c` (cells), without surface
@@ -266,11 +267,15 @@ impl Solver {
                 1 => (&mut self.face_rho.y, &mut self.face_mu.y),
                 _ => (&mut self.face_rho.z, &mut self.face_mu.z),
             };
-            for k in 0..nf[2] {
-                for j in 0..nf[1] {
-                    for i in 0..nf[0] {
+            // one row of faces per item (each face on its own)
+            rb.par_chunks_mut(nf[0])
+                .zip(mb.par_chunks_mut(nf[0]))
+                .with_min_len(crate::solve::par::min_rows(nf[0]))
+                .enumerate()
+                .for_each(|(row, (rr, mr))| {
+                    let (j, k) = (row % nf[1], row / nf[1]);
+                    for (i, (rf, mf)) in rr.iter_mut().zip(mr.iter_mut()).enumerate() {
                         let idx = [i, j, k];
-                        let f = Self::fi(&n, a, idx);
                         let mut lo = idx;
                         let hi = idx;
                         let cl = if idx[a] > 0 {
@@ -289,11 +294,10 @@ impl Solver {
                             (Some(x), None) | (None, Some(x)) => x,
                             (None, None) => 0.0,
                         };
-                        rb[f] = tp.density(cf);
-                        mb[f] = tp.viscosity(cf);
+                        *rf = tp.density(cf);
+                        *mf = tp.viscosity(cf);
                     }
-                }
-            }
+                });
         }
     }
 

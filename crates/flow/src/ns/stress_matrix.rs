@@ -174,17 +174,12 @@ impl Solver {
         let total = offs[2] + lens[2];
         m.width = width;
         m.dims = dims;
-        m.cols.clear();
+        // (sized only: every row is reset where it is filled, in parallel)
         m.cols.resize(total * width, 0);
-        m.coefs.clear();
         m.coefs.resize(total * width, 0.0);
-        m.active.clear();
         m.active.resize(total, false);
-        m.diagonal.clear();
         m.diagonal.resize(total, 0.0);
-        m.regular.clear();
         m.regular.resize(total, false);
-        m.compact.clear();
         m.compact.resize(total, [0.0; 7]);
         // the face layout of each component: n with one more face along its axis
         let nfs = [0, 1, 2].map(|b| {
@@ -255,6 +250,12 @@ impl Solver {
             (cols, coefs, active, diagonal, regular, compact) =
                 (rest_c, rest_k, rest_a, rest_d, rest_r, rest_p);
             if a >= dims {
+                c.fill(0);
+                k.fill(0.0);
+                act.fill(false);
+                dg.fill(0.0);
+                rg.fill(false);
+                cp.fill([0.0; 7]);
                 continue;
             }
             let nf = nfs[a];
@@ -272,6 +273,12 @@ impl Solver {
                 .for_each(|(row, ((((cr, kr), ar), dr), (rr, pr)))| {
                     let (j, kk) = (row % nf[1], row / nf[1]);
                     let rel = &rels[row];
+                    cr.fill(0);
+                    kr.fill(0.0);
+                    ar.fill(false);
+                    dr.fill(0.0);
+                    rr.fill(false);
+                    pr.fill([0.0; 7]);
                     for i in 0..nf[0] {
                         let idx = [i, j, kk];
                         let f = Self::fi(&n, a, idx);

@@ -194,15 +194,25 @@ impl Solver {
         let plans = &*plans;
         // r = rho w - A(w) = dt S(w) with the real boundary conditions
         self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, pv, res);
-        r.clear();
-        r.extend(res.values().map(|v| -v));
+        // (the passes below in parallel blocks; only the norm's sums stay serial,
+        // their order fixing the tolerance's bits)
+        let flat = |out: &mut Vec<f64>, f: &FaceFields| {
+            out.clear();
+            for c in [&f.x, &f.y, &f.z] {
+                out.extend_from_slice(c);
+            }
+        };
+        flat(r, res);
+        r.par_iter_mut().for_each(|v| *v = -*v);
+        flat(rho_flat, rho);
         // Jacobi on the operator's own diagonal, rho_f - dt (div tau)_ff
         inv_d.clear();
-        inv_d.extend(
-            rho.values()
-                .zip(matrix.diagonal.iter().zip(&matrix.active))
-                .map(|(r, (d, &on))| if on { 1.0 / (r - dt * d) } else { 1.0 }),
-        );
+        inv_d.resize(rho_flat.len(), 0.0);
+        inv_d
+            .par_iter_mut()
+            .zip(rho_flat.par_iter())
+            .zip(matrix.diagonal.par_iter().zip(matrix.active.par_iter()))
+            .for_each(|((o, r), (d, &on))| *o = if on { 1.0 / (r - dt * d) } else { 1.0 });
         let bnorm = w
             .values()
             .zip(rho.values())
@@ -211,8 +221,6 @@ impl Solver {
             .sqrt()
             .max(r.iter().map(|a| a * a).sum::<f64>().sqrt())
             .max(1e-300);
-        rho_flat.clear();
-        rho_flat.extend(rho.values());
         let active = &matrix.active;
         let rho_flat = &*rho_flat;
         let matrix = &*matrix;
@@ -257,12 +265,12 @@ impl Solver {
         x0.clear();
         x0.extend_from_slice(x);
         *dt0 = dt;
-        let mut k = 0;
-        for c in [&mut w.x, &mut w.y, &mut w.z] {
-            for v in c.iter_mut() {
-                *v += x[k];
-                k += 1;
-            }
+        let (xx, rest) = x.split_at(w.x.len());
+        let (xy, xz) = rest.split_at(w.y.len());
+        for (c, xc) in [(&mut w.x, xx), (&mut w.y, xy), (&mut w.z, xz)] {
+            c.par_iter_mut()
+                .zip(xc.par_iter())
+                .for_each(|(v, d)| *v += d);
         }
         Ok(it)
     }

@@ -194,23 +194,25 @@ impl Level {
         let dims = self.dims();
         d.clear();
         d.extend_from_slice(&self.diag);
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let c = cidx(&n, i, j, k);
+        // one row of cells per item (each cell's sum on its own)
+        d.par_chunks_mut(n[0].max(1))
+            .with_min_len(min_rows(n[0]))
+            .enumerate()
+            .for_each(|(row, out)| {
+                let (j, k) = (row % n[1], row / n[1]);
+                for (i, dc) in out.iter_mut().enumerate() {
                     for a in 0..dims {
                         for s in 0..2 {
                             let (b, nb, dir) = self.neighbour(a, s, i, j, k);
                             if nb.is_some() {
-                                d[c] += b / h2;
+                                *dc += b / h2;
                             } else if dir {
-                                d[c] += 2.0 * b / h2;
+                                *dc += 2.0 * b / h2;
                             }
                         }
                     }
                 }
-            }
-        }
+            });
     }
 
     /// Whether the level's rows make one parallel task anyway: its loops then run
@@ -463,9 +465,13 @@ impl Level {
             v.resize(ncf[0] * ncf[1] * ncf[2], 0.0);
             // Tangential directions to average over.
             let (t1, t2) = ((a + 1) % 3, (a + 2) % 3);
-            for k in 0..ncf[2] {
-                for j in 0..ncf[1] {
-                    for i in 0..ncf[0] {
+            // one row of coarse faces per item (each face is computed on its own)
+            v.par_chunks_mut(ncf[0].max(1))
+                .with_min_len(min_rows(ncf[0]))
+                .enumerate()
+                .for_each(|(row, out)| {
+                    let (j, k) = (row % ncf[1], row / ncf[1]);
+                    for (i, o) in out.iter_mut().enumerate() {
                         let ci = [i, j, k];
                         let mut sum = 0.0;
                         let mut cnt = 0.0;
@@ -501,23 +507,29 @@ impl Level {
                         // the coarse level's nominal spacing is 2h; along an axis kept
                         // at h the difference quotient is 4 times stronger
                         let keep = if r[a] == 1 { 4.0 } else { 1.0 };
-                        v[fidx(&nc, a, i, j, k)] = keep * sum / cnt;
+                        *o = keep * sum / cnt;
                     }
-                }
-            }
+                });
         }
         let diag = &mut out.diag;
         diag.clear();
         diag.resize(nc[0] * nc[1] * nc[2], 0.0);
         let vol = (r[0] * r[1] * r[2]) as f64;
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    diag[cidx(&nc, i / r[0], j / r[1], k / r[2])] +=
-                        self.diag[cidx(&n, i, j, k)] / vol;
+        // one row of coarse cells per item, its fine cells added in the fine grid's
+        // (k, j, i) order, as a serial sweep over the fine grid would add them
+        diag.par_chunks_mut(nc[0].max(1))
+            .with_min_len(min_rows(nc[0]))
+            .enumerate()
+            .for_each(|(row, out)| {
+                let (jc, kc) = (row % nc[1], row / nc[1]);
+                for k in kc * r[2]..(kc + 1) * r[2] {
+                    for j in jc * r[1]..(jc + 1) * r[1] {
+                        for i in 0..n[0] {
+                            out[i / r[0]] += self.diag[cidx(&n, i, j, k)] / vol;
+                        }
+                    }
                 }
-            }
-        }
+            });
         out.n = nc;
         out.h = self.h * 2.0;
         out.sides = self.sides;
