@@ -62,15 +62,46 @@ impl Padded {
         two_d: bool,
         values: &[f64],
         direct: [usize; 3],
-        fetch: impl Fn([isize; 3]) -> f64,
+        fetch: impl Fn([isize; 3]) -> f64 + Sync,
     ) {
+        use rayon::prelude::*;
+        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
+        let size = [
+            extent[0] + 2 * ghost[0] as usize,
+            extent[1] + 2 * ghost[1] as usize,
+            extent[2] + 2 * ghost[2] as usize,
+        ];
+        let g0 = ghost[0] as usize;
         let mut data = std::mem::take(&mut self.data);
-        data.clear();
-        (self.size, self.ghost) = Self::walk(extent, two_d, direct, |part| match part {
-            Part::Fetch(q) => data.push(fetch(q)),
-            Part::Copy(start, len) => data.extend_from_slice(&values[start..start + len]),
-        });
+        data.resize(size[0] * size[1] * size[2], 0.0);
+        // each padded row on its own, in parallel: the layout of `walk` (whole rows
+        // fetched outside `direct`, else ghosts, the stored run, ghosts)
+        data.par_chunks_mut(size[0])
+            .with_min_len(crate::solve::par::min_rows(size[0]))
+            .enumerate()
+            .for_each(|(row, out)| {
+                let jj = (row % size[1]) as isize - ghost[1];
+                let kk = (row / size[1]) as isize - ghost[2];
+                let at = |i: usize| fetch([i as isize - ghost[0], jj, kk]);
+                let inside =
+                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
+                if !inside {
+                    out.iter_mut().enumerate().for_each(|(i, o)| *o = at(i));
+                    return;
+                }
+                let start = extent[0] * (jj as usize + extent[1] * kk as usize);
+                let (lo, rest) = out.split_at_mut(g0);
+                let (mid, hi) = rest.split_at_mut(direct[0]);
+                lo.iter_mut().enumerate().for_each(|(i, o)| *o = at(i));
+                mid.copy_from_slice(&values[start..start + direct[0]]);
+                let first = g0 + direct[0];
+                hi.iter_mut()
+                    .enumerate()
+                    .for_each(|(i, o)| *o = at(first + i));
+            });
         self.data = data;
+        self.size = size;
+        self.ghost = ghost;
     }
 
     /// The padded layout of a field of `extent` values per axis, in storage order:

@@ -298,7 +298,7 @@ impl Solver {
                 let mut e = nf;
                 e[b] += 1;
                 let values = &mut flux.values[b];
-                values.clear();
+                // (sized only: the loop below writes every entry)
                 values.resize(e[0] * e[1] * e[2], (0.0, 0.0));
                 values
                     .par_chunks_mut(e[0])
