@@ -108,6 +108,8 @@ impl Solver {
         mul(&mut self.open.y, &e.fractions.face.y);
         mul(&mut self.open.z, &e.fractions.face.z);
         self.embedded = Some(e);
+        // the viscous operator's rows depend on the bodies' walls
+        self.stress_scratch.invalidate_matrix();
         self.refresh_geometry();
         self.rebuild_mg();
         let mut v = std::mem::take(&mut self.vel);

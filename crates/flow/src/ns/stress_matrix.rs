@@ -43,6 +43,20 @@ pub(super) struct StressMatrix {
     lines: [(usize, usize, usize, usize); 3],
     /// Spatial dimensions of the grid.
     dims: usize,
+    /// Per component, per face: the viscosities its row was last assembled from. A row
+    /// depends on nothing else that can change between steps (its own six viscosities;
+    /// the grid, the bodies' geometry and the homogeneous sides are fixed while
+    /// `built_for` holds), so a row whose viscosities are the same bits is kept.
+    built: [Vec<[f64; 6]>; 3],
+    /// The homogeneous sides the rows were assembled for; None: assemble every row.
+    built_for: Option<[Bc; 6]>,
+}
+
+impl StressMatrix {
+    /// Makes the next assembly build every row (the bodies' geometry changed).
+    pub(super) fn invalidate(&mut self) {
+        self.built_for = None;
+    }
 }
 
 /// The coefficients of a regular row of [`Solver::stress_stencil`] in its terms' order,
@@ -172,8 +186,19 @@ impl Solver {
         };
         let offs = [0, lens[0], lens[0] + lens[1]];
         let total = offs[2] + lens[2];
+        // Rows whose viscosities are unchanged are kept (only those near the interface
+        // change from one step to the next); any other change builds every row.
+        let fresh = m.built_for != Some(*hom)
+            || m.width != width
+            || m.dims != dims
+            || m.active.len() != total
+            || (0..3).any(|a| m.built[a].len() != mus[a].len());
+        m.built_for = Some(*hom);
         m.width = width;
         m.dims = dims;
+        for (b, mu) in m.built.iter_mut().zip(mus) {
+            b.resize(mu.len(), [0.0; 6]);
+        }
         // (sized only: every row is reset where it is filled, in parallel)
         m.cols.resize(total * width, 0);
         m.coefs.resize(total * width, 0.0);
@@ -234,6 +259,7 @@ impl Solver {
                 m.rel.push(rel);
             }
         }
+        let same = |x: &[f64; 6], y: &[f64; 6]| (0..6).all(|t| x[t].to_bits() == y[t].to_bits());
         let mut cols: &mut [u32] = &mut m.cols;
         let mut coefs: &mut [f64] = &mut m.coefs;
         let mut active: &mut [bool] = &mut m.active;
@@ -261,6 +287,7 @@ impl Solver {
             let nf = nfs[a];
             let sh = shape(a);
             let rels = &m.rel[m.lines[a].2..];
+            let built = &mut m.built[a];
             let in_grid =
                 |b: usize, q: [isize; 3]| (0..3).all(|x| q[x] >= 0 && q[x] < nfs[b][x] as isize);
             c.par_chunks_mut(nf[0] * width)
@@ -268,20 +295,22 @@ impl Solver {
                 .zip(act.par_chunks_mut(nf[0]))
                 .zip(dg.par_chunks_mut(nf[0]))
                 .zip(rg.par_chunks_mut(nf[0]).zip(cp.par_chunks_mut(nf[0])))
+                .zip(built.par_chunks_mut(nf[0]))
                 .with_min_len(crate::solve::par::min_rows(nf[0]))
                 .enumerate()
-                .for_each(|(row, ((((cr, kr), ar), dr), (rr, pr)))| {
+                .for_each(|(row, (((((cr, kr), ar), dr), (rr, pr)), br))| {
                     let (j, kk) = (row % nf[1], row / nf[1]);
                     let rel = &rels[row];
-                    cr.fill(0);
-                    kr.fill(0.0);
-                    ar.fill(false);
-                    dr.fill(0.0);
-                    rr.fill(false);
-                    pr.fill([0.0; 7]);
                     for i in 0..nf[0] {
                         let idx = [i, j, kk];
                         let f = Self::fi(&n, a, idx);
+                        if !fresh && same(&br[i], &mus[a][f]) {
+                            continue;
+                        }
+                        br[i] = mus[a][f];
+                        cr[i * width..(i + 1) * width].fill(0);
+                        kr[i * width..(i + 1) * width].fill(0.0);
+                        (ar[i], dr[i], rr[i], pr[i]) = (false, 0.0, false, [0.0; 7]);
                         if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
                             continue;
                         }
@@ -513,6 +542,59 @@ mod tests {
     /// Timing probe, not a test of correctness: the product against the plain fold
     /// over every row's pairs, 160 x 28 x 16 cells.
     /// `cargo test --release -p flow --lib stress_product_timing -- --ignored --nocapture`
+    #[test]
+    fn rows_kept_from_the_last_assembly_equal_a_fresh_assembly() {
+        // The incremental assembly keeps the rows whose six viscosities are the same
+        // bits: after a change of some viscosities (a moving interface) it must give
+        // exactly the matrix a fresh assembly gives, and a change of the homogeneous
+        // sides must rebuild every row.
+        for g in [Grid::new_3d(10, 8, 6, 0.1), Grid::new_2d(12, 8, 0.1)] {
+            let Problem {
+                s, mut mus, hom, q, ..
+            } = problem(g, false);
+            let lens = [q.x.len(), q.y.len(), q.z.len()];
+            let mut kept = StressMatrix::default();
+            s.assemble_stress(&mus, &hom, lens, &mut kept);
+            // every third face of each component a new set of viscosities
+            for m in mus.iter_mut() {
+                for (f, v) in m.iter_mut().enumerate() {
+                    if f % 3 == 0 {
+                        v.iter_mut().for_each(|x| *x = *x * 1.7 + 0.01);
+                    }
+                }
+            }
+            s.assemble_stress(&mus, &hom, lens, &mut kept);
+            let mut fresh = StressMatrix::default();
+            s.assemble_stress(&mus, &hom, lens, &mut fresh);
+            let same = |a: &StressMatrix, b: &StressMatrix| {
+                a.cols == b.cols
+                    && a.coefs
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .eq(b.coefs.iter().map(|x| x.to_bits()))
+                    && a.active == b.active
+                    && a.diagonal
+                        .iter()
+                        .map(|x| x.to_bits())
+                        .eq(b.diagonal.iter().map(|x| x.to_bits()))
+                    && a.regular == b.regular
+                    && a.compact == b.compact
+            };
+            assert!(
+                same(&kept, &fresh),
+                "kept rows differ from a fresh assembly"
+            );
+            // other homogeneous sides: every row is rebuilt (a face next to a
+            // symmetry side now takes the wall's ghost rule)
+            let mut other = hom;
+            other[2] = Bc::Wall { velocity: [0.0; 3] };
+            s.assemble_stress(&mus, &other, lens, &mut kept);
+            let mut fresh = StressMatrix::default();
+            s.assemble_stress(&mus, &other, lens, &mut fresh);
+            assert!(same(&kept, &fresh), "a change of sides was not rebuilt");
+        }
+    }
+
     #[test]
     #[ignore]
     fn stress_product_timing() {

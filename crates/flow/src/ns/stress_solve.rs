@@ -50,6 +50,13 @@ pub(crate) struct StressScratch {
     pub(crate) warm: [(f64, Vec<f64>); 2],
 }
 
+impl StressScratch {
+    /// Makes the next solve assemble every row of its operator (new bodies).
+    pub(crate) fn invalidate_matrix(&mut self) {
+        self.matrix.invalidate();
+    }
+}
+
 impl Solver {
     /// A(u) = rho_f u - dt div(tau(u)) on the unknown faces (0 elsewhere) into `out`,
     /// ghosts from `bcs`; without `with_rho` only -dt div(tau) with the real wall
