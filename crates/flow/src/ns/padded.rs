@@ -24,16 +24,22 @@ pub(crate) struct Padded {
 impl Padded {
     const G: isize = 2;
 
-    /// Pads a field of `extent` values per axis, taking every value (inside or
-    /// ghost) from `fetch` (the reference for [`Padded::from_field`]).
-    #[cfg(test)]
-    pub(super) fn new(extent: [usize; 3], two_d: bool, fetch: impl Fn([isize; 3]) -> f64) -> Self {
+    /// The padded size and the ghost layers of a field of `extent` values per axis.
+    fn layout(extent: [usize; 3], two_d: bool) -> ([usize; 3], [isize; 3]) {
         let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
         let size = [
             extent[0] + 2 * ghost[0] as usize,
             extent[1] + 2 * ghost[1] as usize,
             extent[2] + 2 * ghost[2] as usize,
         ];
+        (size, ghost)
+    }
+
+    /// Pads a field of `extent` values per axis, taking every value (inside or
+    /// ghost) from `fetch` (the reference for [`Padded::from_field`]).
+    #[cfg(test)]
+    pub(super) fn new(extent: [usize; 3], two_d: bool, fetch: impl Fn([isize; 3]) -> f64) -> Self {
+        let (size, ghost) = Self::layout(extent, two_d);
         let mut data = Vec::with_capacity(size[0] * size[1] * size[2]);
         for k in 0..size[2] {
             for j in 0..size[1] {
@@ -65,12 +71,7 @@ impl Padded {
         fetch: impl Fn([isize; 3]) -> f64 + Sync,
     ) {
         use rayon::prelude::*;
-        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
-        let size = [
-            extent[0] + 2 * ghost[0] as usize,
-            extent[1] + 2 * ghost[1] as usize,
-            extent[2] + 2 * ghost[2] as usize,
-        ];
+        let (size, ghost) = Self::layout(extent, two_d);
         let g0 = ghost[0] as usize;
         let mut data = std::mem::take(&mut self.data);
         data.resize(size[0] * size[1] * size[2], 0.0);
@@ -114,12 +115,7 @@ impl Padded {
         direct: [usize; 3],
         mut visit: impl FnMut(Part),
     ) -> ([usize; 3], [isize; 3]) {
-        let ghost = [Self::G, Self::G, if two_d { 0 } else { Self::G }];
-        let size = [
-            extent[0] + 2 * ghost[0] as usize,
-            extent[1] + 2 * ghost[1] as usize,
-            extent[2] + 2 * ghost[2] as usize,
-        ];
+        let (size, ghost) = Self::layout(extent, two_d);
         let g0 = ghost[0] as usize;
         let at = |i: usize, jj: isize, kk: isize| Part::Fetch([i as isize - ghost[0], jj, kk]);
         for k in 0..size[2] {
