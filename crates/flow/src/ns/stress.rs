@@ -241,37 +241,46 @@ impl Solver {
             }
             tp.viscosity(material[self.grid.c(c[0], c[1], c[2])])
         };
+        use rayon::prelude::*;
         let mut rate = 0.0f64;
         for a in 0..dims {
             let mut nf = n;
             nf[a] += 1;
             let rho = Self::comp(&self.face_rho, a);
-            for k in 0..nf[2] {
-                for j in 0..nf[1] {
-                    for i in 0..nf[0] {
-                        let idx = [i, j, k];
-                        let f = Self::fi(&n, a, idx);
-                        if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
-                            continue;
-                        }
-                        let q = [i as isize, j as isize, k as isize];
-                        let at = |d: [isize; 3]| cell_mu([q[0] + d[0], q[1] + d[1], q[2] + d[2]]);
-                        let mut ea = [0isize; 3];
-                        ea[a] = -1;
-                        let mut sum = 2.0 * (at([0; 3]) + at(ea));
-                        for b in (0..dims).filter(|&b| b != a) {
-                            for s in [1isize, -1] {
-                                let mut eb = [0isize; 3];
-                                eb[b] = s;
-                                let mut ebea = eb;
-                                ebea[a] = -1;
-                                sum += edge_viscosity([at([0; 3]), at(ea), at(eb), at(ebea)]);
-                            }
-                        }
-                        rate = rate.max(sum / (rho[f] * h2));
+            // rows of faces in parallel: a maximum does not depend on the order
+            let row_rate = |row: usize| {
+                let (j, k) = (row % nf[1], row / nf[1]);
+                let mut rate = 0.0f64;
+                for i in 0..nf[0] {
+                    let idx = [i, j, k];
+                    let f = Self::fi(&n, a, idx);
+                    if !self.is_unknown(a, idx[a]) || self.is_inside(a, f) {
+                        continue;
                     }
+                    let q = [i as isize, j as isize, k as isize];
+                    let at = |d: [isize; 3]| cell_mu([q[0] + d[0], q[1] + d[1], q[2] + d[2]]);
+                    let mut ea = [0isize; 3];
+                    ea[a] = -1;
+                    let mut sum = 2.0 * (at([0; 3]) + at(ea));
+                    for b in (0..dims).filter(|&b| b != a) {
+                        for s in [1isize, -1] {
+                            let mut eb = [0isize; 3];
+                            eb[b] = s;
+                            let mut ebea = eb;
+                            ebea[a] = -1;
+                            sum += edge_viscosity([at([0; 3]), at(ea), at(eb), at(ebea)]);
+                        }
+                    }
+                    rate = rate.max(sum / (rho[f] * h2));
                 }
-            }
+                rate
+            };
+            let component = (0..nf[1] * nf[2])
+                .into_par_iter()
+                .with_min_len(crate::solve::par::min_rows(nf[0]))
+                .map(row_rate)
+                .reduce(|| 0.0, f64::max);
+            rate = rate.max(component);
         }
         rate
     }
