@@ -169,13 +169,8 @@ mod tests {
         // Determinism end to end: no thread-count dependence in the two-phase step (a
         // small grid, one reduction chunk: this catches races and order-dependent
         // updates; the rounding of chunked reductions is the multigrid test's).
-        let run = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| dam_break(8, 0.0).unwrap())
-        };
+        let run =
+            |threads: usize| crate::solve::par::on_threads(threads, || dam_break(8, 0.0).unwrap());
         let (a, b) = (run(1), run(2));
         assert_eq!(a.front, b.front);
         assert_eq!(a.volume_drift.to_bits(), b.volume_drift.to_bits());

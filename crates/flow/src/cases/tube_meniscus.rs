@@ -336,35 +336,31 @@ mod tests {
         // probes) must not depend on the thread count. At 0.25 mm the grid's blocks
         // split into several tasks.
         let run = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| {
-                    let mut sec = TubeSection::new(0.25e-3).unwrap();
-                    let s = &mut sec.solver;
-                    let merges = s.embedded.as_ref().unwrap().wetting.merge.len();
-                    for _ in 0..4 {
-                        let dt = s.stable_dt();
-                        s.step(dt).unwrap();
-                    }
-                    let (forces, pressures) = s.body_loads([0.0; 3]);
-                    assert_eq!(pressures, s.surface_pressures());
-                    assert_eq!(forces, s.body_forces([0.0; 3]));
-                    fn bits(v: impl Iterator<Item = f64>) -> Vec<u64> {
-                        v.map(f64::to_bits).collect()
-                    }
-                    let tp = s.two_phase.as_ref().unwrap();
-                    let out = (
-                        merges,
-                        bits(tp.vof.c.iter().copied()),
-                        bits(s.vel.values()),
-                        bits(s.p.iter().copied()),
-                        bits(pressures.into_iter()),
-                        bits(forces.iter().flat_map(|f| f.total())),
-                    );
-                    out
-                })
+            crate::solve::par::on_threads(threads, || {
+                let mut sec = TubeSection::new(0.25e-3).unwrap();
+                let s = &mut sec.solver;
+                let merges = s.embedded.as_ref().unwrap().wetting.merge.len();
+                for _ in 0..4 {
+                    let dt = s.stable_dt();
+                    s.step(dt).unwrap();
+                }
+                let (forces, pressures) = s.body_loads([0.0; 3]);
+                assert_eq!(pressures, s.surface_pressures());
+                assert_eq!(forces, s.body_forces([0.0; 3]));
+                fn bits(v: impl Iterator<Item = f64>) -> Vec<u64> {
+                    v.map(f64::to_bits).collect()
+                }
+                let tp = s.two_phase.as_ref().unwrap();
+                let out = (
+                    merges,
+                    bits(tp.vof.c.iter().copied()),
+                    bits(s.vel.values()),
+                    bits(s.p.iter().copied()),
+                    bits(pressures.into_iter()),
+                    bits(forces.iter().flat_map(|f| f.total())),
+                );
+                out
+            })
         };
         let (a, b) = (run(1), run(2));
         assert!(

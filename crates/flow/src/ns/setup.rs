@@ -6,7 +6,6 @@ use super::{FlowError, Fluid, Solver, TwoPhase};
 use crate::grid::bc::Bc;
 use crate::grid::{FaceFields, Grid};
 use crate::solve::multigrid::{Level, Multigrid};
-use rayon::prelude::*;
 
 impl Solver {
     /// Makes this a two-phase run with liquid fraction `c` (cells), without surface
@@ -269,37 +268,28 @@ impl Solver {
                 1 => (&mut self.face_rho.y, &mut self.face_mu.y),
                 _ => (&mut self.face_rho.z, &mut self.face_mu.z),
             };
-            // one row of faces per item (each face on its own)
-            rb.par_chunks_mut(nf[0])
-                .zip(mb.par_chunks_mut(nf[0]))
-                .with_min_len(crate::solve::par::min_rows(nf[0]))
-                .enumerate()
-                .for_each(|(row, (rr, mr))| {
-                    let (j, k) = (row % nf[1], row / nf[1]);
-                    for (i, (rf, mf)) in rr.iter_mut().zip(mr.iter_mut()).enumerate() {
-                        let idx = [i, j, k];
-                        let mut lo = idx;
-                        let hi = idx;
-                        let cl = if idx[a] > 0 {
-                            lo[a] -= 1;
-                            Some(c[g.c(lo[0], lo[1], lo[2])])
-                        } else {
-                            None
-                        };
-                        let ch = if idx[a] < n[a] {
-                            Some(c[g.c(hi[0], hi[1], hi[2])])
-                        } else {
-                            None
-                        };
-                        let cf = match (cl, ch) {
-                            (Some(x), Some(y)) => 0.5 * (x + y),
-                            (Some(x), None) | (None, Some(x)) => x,
-                            (None, None) => 0.0,
-                        };
-                        *rf = tp.density(cf);
-                        *mf = tp.viscosity(cf);
-                    }
-                });
+            // (each face on its own)
+            crate::solve::par::fill_pair_by_rows(rb, mb, nf, |idx| {
+                let mut lo = idx;
+                let hi = idx;
+                let cl = if idx[a] > 0 {
+                    lo[a] -= 1;
+                    Some(c[g.c(lo[0], lo[1], lo[2])])
+                } else {
+                    None
+                };
+                let ch = if idx[a] < n[a] {
+                    Some(c[g.c(hi[0], hi[1], hi[2])])
+                } else {
+                    None
+                };
+                let cf = match (cl, ch) {
+                    (Some(x), Some(y)) => 0.5 * (x + y),
+                    (Some(x), None) | (None, Some(x)) => x,
+                    (None, None) => 0.0,
+                };
+                (tp.density(cf), tp.viscosity(cf))
+            });
         }
     }
 

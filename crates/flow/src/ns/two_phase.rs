@@ -321,16 +321,7 @@ impl Solver {
                 1 => (&mut drho.y, &mut dm.y),
                 _ => (&mut drho.z, &mut dm.z),
             };
-            rb.par_chunks_mut(nf[0])
-                .zip(mb.par_chunks_mut(nf[0]))
-                .with_min_len(crate::solve::par::min_rows(nf[0]))
-                .enumerate()
-                .for_each(|(row, (rr, mr))| {
-                    let (j, k) = (row % nf[1], row / nf[1]);
-                    for (i, (ro, mo)) in rr.iter_mut().zip(mr.iter_mut()).enumerate() {
-                        (*ro, *mo) = face([i, j, k]);
-                    }
-                });
+            crate::solve::par::fill_pair_by_rows(rb, mb, nf, face);
         }
     }
 

@@ -21,6 +21,37 @@ pub fn min_rows(row_len: usize) -> usize {
     (TASK_CELLS / row_len.max(1)).max(1)
 }
 
+/// Sets `(a[f], b[f]) = value([i, j, k])` for every face of two arrays laid out over
+/// `nf` (i fastest), rows of faces in parallel (each value on its own).
+pub fn fill_pair_by_rows(
+    a: &mut [f64],
+    b: &mut [f64],
+    nf: [usize; 3],
+    value: impl Fn([usize; 3]) -> (f64, f64) + Sync,
+) {
+    use rayon::prelude::*;
+    a.par_chunks_mut(nf[0].max(1))
+        .zip(b.par_chunks_mut(nf[0].max(1)))
+        .with_min_len(min_rows(nf[0]))
+        .enumerate()
+        .for_each(|(row, (ra, rb))| {
+            let (j, k) = (row % nf[1], row / nf[1]);
+            for (i, (x, y)) in ra.iter_mut().zip(rb.iter_mut()).enumerate() {
+                (*x, *y) = value([i, j, k]);
+            }
+        });
+}
+
+/// Runs `f` in a fresh pool of `threads` threads (tests comparing thread counts).
+#[cfg(test)]
+pub(crate) fn on_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(f)
+}
+
 /// Runs `f` on a worker thread of rayon's global pool (directly when already on one)
 /// and returns its result.
 ///

@@ -57,29 +57,25 @@ fn check_galerkin(fine: Level) {
 
 /// Three sweeps of each smoother from the same start on `threads` threads.
 fn sweeps(lev: &Level, threads: usize) -> (Vec<f64>, Vec<f64>) {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(|| {
-            let b = noise(lev.cells(), 1);
-            let mut x = noise(lev.cells(), 2);
-            for order in [0, 1, 0] {
-                lev.smooth(&mut x, &b, order);
+    crate::solve::par::on_threads(threads, || {
+        let b = noise(lev.cells(), 1);
+        let mut x = noise(lev.cells(), 2);
+        for order in [0, 1, 0] {
+            lev.smooth(&mut x, &b, order);
+        }
+        let mut mg = Multigrid::new(lev.clone());
+        mg.use_galerkin();
+        let mut xc = Vec::new();
+        if let Some(st) = mg.galerkin.first() {
+            let bc = noise(st.cells(), 3);
+            xc = noise(st.cells(), 4);
+            let mut scratch = Vec::new();
+            for reverse in [false, true, false] {
+                st.smooth(&mut xc, &bc, reverse, &mut scratch);
             }
-            let mut mg = Multigrid::new(lev.clone());
-            mg.use_galerkin();
-            let mut xc = Vec::new();
-            if let Some(st) = mg.galerkin.first() {
-                let bc = noise(st.cells(), 3);
-                xc = noise(st.cells(), 4);
-                let mut scratch = Vec::new();
-                for reverse in [false, true, false] {
-                    st.smooth(&mut xc, &bc, reverse, &mut scratch);
-                }
-            }
-            (x, xc)
-        })
+        }
+        (x, xc)
+    })
 }
 
 #[test]
@@ -125,18 +121,14 @@ fn solves_give_the_same_bits_on_one_and_two_threads() {
     let beta = |x: [f64; 3]| if x[0] < 0.3 && x[1] < 0.5 { 1e-3 } else { 1.0 };
     let b = noise(n * n, 5);
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let lev = Level::from_coefficient([n, n, 1], h, &beta, [Side::Neumann; 6]);
-                let mut mg = Multigrid::new(lev);
-                mg.symmetric = true;
-                let mut p = vec![0.0; n * n];
-                let st = mg.solve(&mut p, &b, 1e-10, 100).unwrap();
-                (p, st.history)
-            })
+        crate::solve::par::on_threads(threads, || {
+            let lev = Level::from_coefficient([n, n, 1], h, &beta, [Side::Neumann; 6]);
+            let mut mg = Multigrid::new(lev);
+            mg.symmetric = true;
+            let mut p = vec![0.0; n * n];
+            let st = mg.solve(&mut p, &b, 1e-10, 100).unwrap();
+            (p, st.history)
+        })
     };
     let (a, b) = (run(1), run(2));
     assert!(a
@@ -305,17 +297,13 @@ fn transfers_equal_the_plain_serial_loops_on_one_and_two_threads() {
                 let (rf, ec) = (noise(nf, l + 3), noise(nc, l + 9));
                 let (want_rc, want_xf) = reference_transfers(&mg, l, &rf, &ec);
                 for threads in [1, 2] {
-                    let (rc, xf) = rayon::ThreadPoolBuilder::new()
-                        .num_threads(threads)
-                        .build()
-                        .unwrap()
-                        .install(|| {
-                            let mut rc = vec![0.0; nc];
-                            mg.restrict(l, &rf, &mut rc);
-                            let mut xf = vec![0.0; nf];
-                            mg.prolong_add(l, &ec, &mut xf);
-                            (rc, xf)
-                        });
+                    let (rc, xf) = crate::solve::par::on_threads(threads, || {
+                        let mut rc = vec![0.0; nc];
+                        mg.restrict(l, &rf, &mut rc);
+                        let mut xf = vec![0.0; nf];
+                        mg.prolong_add(l, &ec, &mut xf);
+                        (rc, xf)
+                    });
                     let same = |p: &[f64], q: &[f64]| {
                         p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits())
                     };
@@ -345,35 +333,31 @@ fn transfer_timing() {
     let (rf, ec) = (noise(nf, 1), noise(nc, 2));
     let (mut rc, mut xf) = (vec![0.0; nc], vec![0.0; nf]);
     for threads in [1, 2] {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let reps = 300;
-                let t = std::time::Instant::now();
-                for _ in 0..reps {
-                    mg.restrict(0, &rf, &mut rc);
-                }
-                let tr = t.elapsed().as_secs_f64() / reps as f64;
-                let t = std::time::Instant::now();
-                for _ in 0..reps {
-                    mg.prolong_add(0, &ec, &mut xf);
-                }
-                let tp = t.elapsed().as_secs_f64() / reps as f64;
-                let mut res = vec![0.0; nf];
-                let t = std::time::Instant::now();
-                for _ in 0..reps {
-                    mg.levels[0].residual(&xf, &rf, &mut res);
-                }
-                let tres = t.elapsed().as_secs_f64() / reps as f64;
-                println!(
+        crate::solve::par::on_threads(threads, || {
+            let reps = 300;
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                mg.restrict(0, &rf, &mut rc);
+            }
+            let tr = t.elapsed().as_secs_f64() / reps as f64;
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                mg.prolong_add(0, &ec, &mut xf);
+            }
+            let tp = t.elapsed().as_secs_f64() / reps as f64;
+            let mut res = vec![0.0; nf];
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                mg.levels[0].residual(&xf, &rf, &mut res);
+            }
+            let tres = t.elapsed().as_secs_f64() / reps as f64;
+            println!(
                     "{threads} threads, {nf} cells: restrict {:.1} us, prolong {:.1} us, residual {:.1} us",
                     tr * 1e6,
                     tp * 1e6,
                     tres * 1e6
                 );
-            });
+        });
     }
 }
 
