@@ -283,23 +283,20 @@ impl Vof {
         let d = if g.is_2d() { 2 } else { 3 };
         out.clear();
         out.resize(c.len(), [0.0, 0.0, 0.0, f64::NAN]);
-        out.par_chunks_mut(g.nx)
-            .with_min_len(crate::solve::par::min_rows(g.nx))
-            .enumerate()
-            .for_each(|(row, o)| {
-                let (j, k) = (row % g.ny, row / g.ny);
-                for (i, p) in o.iter_mut().enumerate() {
-                    let cd = c[g.c(i, j, k)];
-                    if cd <= 1e-14 || cd >= 1.0 - 1e-14 {
-                        continue;
-                    }
-                    let n = self.normal(c, [i as isize, j as isize, k as isize]);
-                    if n[..d].iter().all(|x| *x == 0.0) {
-                        continue;
-                    }
-                    *p = [n[0], n[1], n[2], plic::alpha(&n[..d], cd)];
+        crate::solve::par::rows_mut(out, g.nx).for_each(|(row, o)| {
+            let (j, k) = (row % g.ny, row / g.ny);
+            for (i, p) in o.iter_mut().enumerate() {
+                let cd = c[g.c(i, j, k)];
+                if cd <= 1e-14 || cd >= 1.0 - 1e-14 {
+                    continue;
                 }
-            });
+                let n = self.normal(c, [i as isize, j as isize, k as isize]);
+                if n[..d].iter().all(|x| *x == 0.0) {
+                    continue;
+                }
+                *p = [n[0], n[1], n[2], plic::alpha(&n[..d], cd)];
+            }
+        });
     }
 
     /// The liquid fraction of the slab x_a in [s, s + w] of cell `donor` (unit cell
@@ -381,34 +378,27 @@ impl Vof {
             nf[a] += 1;
             fluxes.clear();
             fluxes.resize(nf[0] * nf[1] * nf[2], (0.0, 0.0));
-            fluxes
-                .par_chunks_mut(nf[0])
-                .with_min_len(crate::solve::par::min_rows(nf[0]))
-                .enumerate()
-                .for_each(|(row, out)| {
-                    let (j, k) = (row % nf[1], row / nf[1]);
-                    for (i, o) in out.iter_mut().enumerate() {
-                        *o = flux([i, j, k]);
-                    }
-                });
+            crate::solve::par::rows_mut(fluxes, nf[0]).for_each(|(row, out)| {
+                let (j, k) = (row % nf[1], row / nf[1]);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = flux([i, j, k]);
+                }
+            });
             let fluxes = &*fluxes;
             let at = |idx: [usize; 3]| fluxes[face(idx)];
             new.clear();
             new.resize(c0.len(), 0.0);
-            new.par_chunks_mut(n[0])
-                .with_min_len(crate::solve::par::min_rows(n[0]))
-                .enumerate()
-                .for_each(|(row, out)| {
-                    let (j, k) = (row % n[1], row / n[1]);
-                    for (i, o) in out.iter_mut().enumerate() {
-                        let lo = [i, j, k];
-                        let mut hi = lo;
-                        hi[a] += 1;
-                        let ((flo, ulo), (fhi, uhi)) = (at(lo), at(hi));
-                        let cidx = g.c(i, j, k);
-                        *o = c0[cidx] - (fhi - flo) + cc[cidx] * (uhi - ulo) * dt / g.h;
-                    }
-                });
+            crate::solve::par::rows_mut(new, n[0]).for_each(|(row, out)| {
+                let (j, k) = (row % n[1], row / n[1]);
+                for (i, o) in out.iter_mut().enumerate() {
+                    let lo = [i, j, k];
+                    let mut hi = lo;
+                    hi[a] += 1;
+                    let ((flo, ulo), (fhi, uhi)) = (at(lo), at(hi));
+                    let cidx = g.c(i, j, k);
+                    *o = c0[cidx] - (fhi - flo) + cc[cidx] * (uhi - ulo) * dt / g.h;
+                }
+            });
             // (through the two ends of the axis: along a periodic one the same face;
             // summed in cell order)
             let mut through_sides = 0.0;

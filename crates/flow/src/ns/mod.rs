@@ -344,15 +344,12 @@ impl Solver {
                 1 => &mut out.y,
                 _ => &mut out.z,
             };
-            buf.par_chunks_mut(nf[0])
-                .with_min_len(crate::solve::par::min_rows(nf[0]))
-                .enumerate()
-                .for_each(|(row, chunk)| {
-                    let (j, k) = (row % nf[1], row / nf[1]);
-                    for (i, o) in chunk.iter_mut().enumerate() {
-                        f(a, [i, j, k], o);
-                    }
-                });
+            crate::solve::par::rows_mut(buf, nf[0]).for_each(|(row, chunk)| {
+                let (j, k) = (row % nf[1], row / nf[1]);
+                for (i, o) in chunk.iter_mut().enumerate() {
+                    f(a, [i, j, k], o);
+                }
+            });
         }
     }
 

@@ -150,59 +150,53 @@ impl Solver {
                 1 => &mut face.y,
                 _ => &mut face.z,
             };
-            fb.par_chunks_mut(nf[0])
-                .with_min_len(crate::solve::par::min_rows(nf[0]))
-                .enumerate()
-                .for_each(|(row, o)| {
-                    let (j, k) = (row % nf[1], row / nf[1]);
-                    for (i, x) in o.iter_mut().enumerate() {
-                        let u = vb[Self::fi(&n, b, [i, j, k])];
-                        let w = (u.abs() * dt / h).clamp(1e-12, 1.0);
-                        let mut donor = [i as isize, j as isize, k as isize];
-                        let s = if u > 0.0 {
-                            donor[b] -= 1;
-                            1.0 - w
-                        } else {
-                            0.0
-                        };
-                        // (an in-range donor without a plane: its own fraction)
-                        let inside = donor[b] >= 0 && (donor[b] as usize) < n[b];
-                        let id = if inside {
-                            g.c(donor[0] as usize, donor[1] as usize, donor[2] as usize)
-                        } else {
-                            0
-                        };
-                        *x = if inside && planes[id][3].is_nan() {
-                            c[id]
-                        } else {
-                            vof.slab_fraction(c, planes, donor, b, s, w)
-                        };
-                    }
-                });
+            crate::solve::par::rows_mut(fb, nf[0]).for_each(|(row, o)| {
+                let (j, k) = (row % nf[1], row / nf[1]);
+                for (i, x) in o.iter_mut().enumerate() {
+                    let u = vb[Self::fi(&n, b, [i, j, k])];
+                    let w = (u.abs() * dt / h).clamp(1e-12, 1.0);
+                    let mut donor = [i as isize, j as isize, k as isize];
+                    let s = if u > 0.0 {
+                        donor[b] -= 1;
+                        1.0 - w
+                    } else {
+                        0.0
+                    };
+                    // (an in-range donor without a plane: its own fraction)
+                    let inside = donor[b] >= 0 && (donor[b] as usize) < n[b];
+                    let id = if inside {
+                        g.c(donor[0] as usize, donor[1] as usize, donor[2] as usize)
+                    } else {
+                        0
+                    };
+                    *x = if inside && planes[id][3].is_nan() {
+                        c[id]
+                    } else {
+                        vof.slab_fraction(c, planes, donor, b, s, w)
+                    };
+                }
+            });
             let m = &mut mid[b];
             m.clear();
             m.resize(g.cells(), 0.0);
-            m.par_chunks_mut(n[0])
-                .with_min_len(crate::solve::par::min_rows(n[0]))
-                .enumerate()
-                .for_each(|(row, o)| {
-                    let (j, k) = (row % n[1], row / n[1]);
-                    for (i, x) in o.iter_mut().enumerate() {
-                        let lo = [i, j, k];
-                        let mut hi = lo;
-                        hi[b] += 1;
-                        let u = 0.5 * (vb[Self::fi(&n, b, lo)] + vb[Self::fi(&n, b, hi)]);
-                        let w = (u.abs() * dt / h).clamp(1e-12, 0.5);
-                        let s = if u > 0.0 { 0.5 - w } else { 0.5 };
-                        let id = g.c(i, j, k);
-                        *x = if planes[id][3].is_nan() {
-                            c[id]
-                        } else {
-                            let cell = [i as isize, j as isize, k as isize];
-                            vof.slab_fraction(c, planes, cell, b, s, w)
-                        };
-                    }
-                });
+            crate::solve::par::rows_mut(m, n[0]).for_each(|(row, o)| {
+                let (j, k) = (row % n[1], row / n[1]);
+                for (i, x) in o.iter_mut().enumerate() {
+                    let lo = [i, j, k];
+                    let mut hi = lo;
+                    hi[b] += 1;
+                    let u = 0.5 * (vb[Self::fi(&n, b, lo)] + vb[Self::fi(&n, b, hi)]);
+                    let w = (u.abs() * dt / h).clamp(1e-12, 0.5);
+                    let s = if u > 0.0 { 0.5 - w } else { 0.5 };
+                    let id = g.c(i, j, k);
+                    *x = if planes[id][3].is_nan() {
+                        c[id]
+                    } else {
+                        let cell = [i as isize, j as isize, k as isize];
+                        vof.slab_fraction(c, planes, cell, b, s, w)
+                    };
+                }
+            });
         }
         let face = &*face;
         for b in 0..self.dims() {

@@ -77,29 +77,26 @@ impl Padded {
         data.resize(size[0] * size[1] * size[2], 0.0);
         // each padded row on its own, in parallel: the layout of `walk` (whole rows
         // fetched outside `direct`, else ghosts, the stored run, ghosts)
-        data.par_chunks_mut(size[0])
-            .with_min_len(crate::solve::par::min_rows(size[0]))
-            .enumerate()
-            .for_each(|(row, out)| {
-                let jj = (row % size[1]) as isize - ghost[1];
-                let kk = (row / size[1]) as isize - ghost[2];
-                let at = |i: usize| fetch([i as isize - ghost[0], jj, kk]);
-                let inside =
-                    (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
-                if !inside {
-                    out.iter_mut().enumerate().for_each(|(i, o)| *o = at(i));
-                    return;
-                }
-                let start = extent[0] * (jj as usize + extent[1] * kk as usize);
-                let (lo, rest) = out.split_at_mut(g0);
-                let (mid, hi) = rest.split_at_mut(direct[0]);
-                lo.iter_mut().enumerate().for_each(|(i, o)| *o = at(i));
-                mid.copy_from_slice(&values[start..start + direct[0]]);
-                let first = g0 + direct[0];
-                hi.iter_mut()
-                    .enumerate()
-                    .for_each(|(i, o)| *o = at(first + i));
-            });
+        crate::solve::par::rows_mut(&mut data, size[0]).for_each(|(row, out)| {
+            let jj = (row % size[1]) as isize - ghost[1];
+            let kk = (row / size[1]) as isize - ghost[2];
+            let at = |i: usize| fetch([i as isize - ghost[0], jj, kk]);
+            let inside =
+                (0..direct[1] as isize).contains(&jj) && (0..direct[2] as isize).contains(&kk);
+            if !inside {
+                out.iter_mut().enumerate().for_each(|(i, o)| *o = at(i));
+                return;
+            }
+            let start = extent[0] * (jj as usize + extent[1] * kk as usize);
+            let (lo, rest) = out.split_at_mut(g0);
+            let (mid, hi) = rest.split_at_mut(direct[0]);
+            lo.iter_mut().enumerate().for_each(|(i, o)| *o = at(i));
+            mid.copy_from_slice(&values[start..start + direct[0]]);
+            let first = g0 + direct[0];
+            hi.iter_mut()
+                .enumerate()
+                .for_each(|(i, o)| *o = at(first + i));
+        });
         self.data = data;
         self.size = size;
         self.ghost = ghost;

@@ -94,24 +94,21 @@ impl Solver {
         let dims = self.dims();
         d.clear();
         d.resize(g.cells(), 0.0);
-        d.par_chunks_mut(n[0])
-            .with_min_len(crate::solve::par::min_rows(n[0]))
-            .enumerate()
-            .for_each(|(row, chunk)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                for (i, o) in chunk.iter_mut().enumerate() {
-                    let mut s = 0.0;
-                    for a in 0..dims {
-                        let lo = [i, j, k];
-                        let mut hi = lo;
-                        hi[a] += 1;
-                        let (fl, fh) = (Self::fi(&n, a, lo), Self::fi(&n, a, hi));
-                        let (c, op) = (Self::comp(v, a), Self::comp(&self.open, a));
-                        s += op[fh] * c[fh] - op[fl] * c[fl];
-                    }
-                    *o = s / h;
+        crate::solve::par::rows_mut(d, n[0]).for_each(|(row, chunk)| {
+            let (j, k) = (row % n[1], row / n[1]);
+            for (i, o) in chunk.iter_mut().enumerate() {
+                let mut s = 0.0;
+                for a in 0..dims {
+                    let lo = [i, j, k];
+                    let mut hi = lo;
+                    hi[a] += 1;
+                    let (fl, fh) = (Self::fi(&n, a, lo), Self::fi(&n, a, hi));
+                    let (c, op) = (Self::comp(v, a), Self::comp(&self.open, a));
+                    s += op[fh] * c[fh] - op[fl] * c[fl];
                 }
-            });
+                *o = s / h;
+            }
+        });
         if let Some(e) = &self.embedded {
             // A moving body's surface inside a cut cell sweeps fluid: its flux U . S
             // (S the wetted area vector, out of the fluid) closes the cell's balance,

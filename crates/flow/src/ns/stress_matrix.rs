@@ -126,34 +126,31 @@ impl StressMatrix {
             let (mine, after) = tail.split_at_mut(rows);
             rest = after;
             done = first + rows;
-            mine.par_chunks_mut(len)
-                .with_min_len(crate::solve::par::min_rows(len))
-                .enumerate()
-                .for_each(|(line, o)| {
-                    let rel = &self.rel[line0 + line];
-                    let start = first + line * len;
-                    for (i, y) in o.iter_mut().enumerate() {
-                        let row = start + i;
-                        if !self.active[row] {
-                            *y = 0.0;
-                            continue;
-                        }
-                        let s = if self.regular[row] {
-                            if three {
-                                regular_sum(&REGULAR_TERMS, &self.compact[row], rel, i, q)
-                            } else {
-                                regular_sum(&REGULAR_TERMS_2D, &self.compact[row], rel, i, q)
-                            }
-                        } else {
-                            let base = row * width;
-                            cols[base..base + width]
-                                .iter()
-                                .zip(&coefs[base..base + width])
-                                .fold(0.0, |s, (&c, &k)| s + k * q[c as usize])
-                        };
-                        *y = rho[row] * q[row] - dt * s;
+            crate::solve::par::rows_mut(mine, len).for_each(|(line, o)| {
+                let rel = &self.rel[line0 + line];
+                let start = first + line * len;
+                for (i, y) in o.iter_mut().enumerate() {
+                    let row = start + i;
+                    if !self.active[row] {
+                        *y = 0.0;
+                        continue;
                     }
-                });
+                    let s = if self.regular[row] {
+                        if three {
+                            regular_sum(&REGULAR_TERMS, &self.compact[row], rel, i, q)
+                        } else {
+                            regular_sum(&REGULAR_TERMS_2D, &self.compact[row], rel, i, q)
+                        }
+                    } else {
+                        let base = row * width;
+                        cols[base..base + width]
+                            .iter()
+                            .zip(&coefs[base..base + width])
+                            .fold(0.0, |s, (&c, &k)| s + k * q[c as usize])
+                    };
+                    *y = rho[row] * q[row] - dt * s;
+                }
+            });
         }
         rest.fill(0.0);
     }
@@ -189,7 +186,6 @@ impl Solver {
         // Rows whose viscosities are unchanged are kept (only those near the interface
         // change from one step to the next); any other change builds every row.
         let fresh = m.built_for != Some(*hom)
-            || m.width != width
             || m.dims != dims
             || m.active.len() != total
             || (0..3).any(|a| m.built[a].len() != mus[a].len());

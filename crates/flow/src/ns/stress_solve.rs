@@ -167,19 +167,12 @@ impl Solver {
                     let mut nf = n;
                     nf[a] += 1;
                     m.resize(nf[0] * nf[1] * nf[2], [0.0; 6]);
-                    m.par_chunks_mut(nf[0])
-                        .with_min_len(crate::solve::par::min_rows(nf[0]))
-                        .enumerate()
-                        .for_each(|(row, out)| {
-                            let (j, k) = (row % nf[1], row / nf[1]);
-                            for (i, o) in out.iter_mut().enumerate() {
-                                *o = self.face_viscosities(
-                                    mu,
-                                    a,
-                                    [i as isize, j as isize, k as isize],
-                                );
-                            }
-                        });
+                    crate::solve::par::rows_mut(m, nf[0]).for_each(|(row, out)| {
+                        let (j, k) = (row % nf[1], row / nf[1]);
+                        for (i, o) in out.iter_mut().enumerate() {
+                            *o = self.face_viscosities(mu, a, [i as isize, j as isize, k as isize]);
+                        }
+                    });
                 }
             }
             let mus = &*mus;
@@ -204,10 +197,8 @@ impl Solver {
         // (the passes below in parallel blocks; only the norm's sums stay serial,
         // their order fixing the tolerance's bits)
         let flat = |out: &mut Vec<f64>, f: &FaceFields| {
-            out.clear();
-            for c in [&f.x, &f.y, &f.z] {
-                out.extend_from_slice(c);
-            }
+            out.resize(f.x.len() + f.y.len() + f.z.len(), 0.0);
+            f.copy_to_flat(out);
         };
         flat(r, res);
         r.par_iter_mut().for_each(|v| *v = -*v);

@@ -300,18 +300,14 @@ impl Solver {
                 let values = &mut flux.values[b];
                 // (sized only: the loop below writes every entry)
                 values.resize(e[0] * e[1] * e[2], (0.0, 0.0));
-                values
-                    .par_chunks_mut(e[0])
-                    .with_min_len(crate::solve::par::min_rows(e[0]))
-                    .enumerate()
-                    .for_each(|(row, out)| {
-                        let (j, k) = (row % e[1], row / e[1]);
-                        for (i, o) in out.iter_mut().enumerate() {
-                            let mut idx = [i as isize, j as isize, k as isize];
-                            idx[b] -= 1;
-                            *o = Self::cv_flux(pv, pr, share, dens, a, b, idx);
-                        }
-                    });
+                crate::solve::par::rows_mut(values, e[0]).for_each(|(row, out)| {
+                    let (j, k) = (row % e[1], row / e[1]);
+                    for (i, o) in out.iter_mut().enumerate() {
+                        let mut idx = [i as isize, j as isize, k as isize];
+                        idx[b] -= 1;
+                        *o = Self::cv_flux(pv, pr, share, dens, a, b, idx);
+                    }
+                });
                 flux.extent[b] = e;
             }
             let flux = &*flux;

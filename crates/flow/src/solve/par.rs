@@ -21,6 +21,18 @@ pub fn min_rows(row_len: usize) -> usize {
     (TASK_CELLS / row_len.max(1)).max(1)
 }
 
+/// `v` as numbered rows of `row_len` values for a parallel loop, each task at least
+/// [`min_rows`] rows (the grain every grid loop uses).
+pub fn rows_mut<T: Send>(
+    v: &mut [T],
+    row_len: usize,
+) -> impl rayon::iter::IndexedParallelIterator<Item = (usize, &mut [T])> {
+    use rayon::prelude::*;
+    v.par_chunks_mut(row_len.max(1))
+        .with_min_len(min_rows(row_len))
+        .enumerate()
+}
+
 /// Sets `(a[f], b[f]) = value([i, j, k])` for every face of two arrays laid out over
 /// `nf` (i fastest), rows of faces in parallel (each value on its own).
 pub fn fill_pair_by_rows(

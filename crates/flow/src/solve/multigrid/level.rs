@@ -195,24 +195,21 @@ impl Level {
         d.clear();
         d.extend_from_slice(&self.diag);
         // one row of cells per item (each cell's sum on its own)
-        d.par_chunks_mut(n[0].max(1))
-            .with_min_len(min_rows(n[0]))
-            .enumerate()
-            .for_each(|(row, out)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                for (i, dc) in out.iter_mut().enumerate() {
-                    for a in 0..dims {
-                        for s in 0..2 {
-                            let (b, nb, dir) = self.neighbour(a, s, i, j, k);
-                            if nb.is_some() {
-                                *dc += b / h2;
-                            } else if dir {
-                                *dc += 2.0 * b / h2;
-                            }
+        crate::solve::par::rows_mut(d, n[0]).for_each(|(row, out)| {
+            let (j, k) = (row % n[1], row / n[1]);
+            for (i, dc) in out.iter_mut().enumerate() {
+                for a in 0..dims {
+                    for s in 0..2 {
+                        let (b, nb, dir) = self.neighbour(a, s, i, j, k);
+                        if nb.is_some() {
+                            *dc += b / h2;
+                        } else if dir {
+                            *dc += 2.0 * b / h2;
                         }
                     }
                 }
-            });
+            }
+        });
     }
 
     /// Whether the level's rows make one parallel task anyway: its loops then run
@@ -381,10 +378,7 @@ impl Level {
                 .enumerate()
                 .for_each(|(row, o)| body(row, o));
         } else {
-            out.par_chunks_mut(n[0])
-                .with_min_len(min_rows(n[0]))
-                .enumerate()
-                .for_each(|(row, o)| body(row, o));
+            crate::solve::par::rows_mut(out, n[0]).for_each(|(row, o)| body(row, o));
         }
     }
 
@@ -466,50 +460,47 @@ impl Level {
             // Tangential directions to average over.
             let (t1, t2) = ((a + 1) % 3, (a + 2) % 3);
             // one row of coarse faces per item (each face is computed on its own)
-            v.par_chunks_mut(ncf[0].max(1))
-                .with_min_len(min_rows(ncf[0]))
-                .enumerate()
-                .for_each(|(row, out)| {
-                    let (j, k) = (row % ncf[1], row / ncf[1]);
-                    for (i, o) in out.iter_mut().enumerate() {
-                        let ci = [i, j, k];
-                        let mut sum = 0.0;
-                        let mut cnt = 0.0;
-                        for p in 0..r[t1] {
-                            for q in 0..r[t2] {
-                                let mut f = [0; 3];
-                                f[a] = ci[a] * r[a];
-                                f[t1] = ci[t1] * r[t1] + p;
-                                f[t2] = ci[t2] * r[t2] + q;
-                                let b = |m: usize| {
-                                    let mut g = f;
-                                    g[a] = m;
-                                    self.beta[a][fidx(&n, a, g[0], g[1], g[2])]
-                                };
-                                let m = f[a];
-                                let val = if r[a] == 2 && m > 0 && m < n[a] {
-                                    // Series resistance between the coarse centres:
-                                    // the two half-paths, each the mean of its faces.
-                                    let lo = 0.5 * (b(m - 1) + b(m));
-                                    let hi = 0.5 * (b(m) + b(m + 1));
-                                    if lo > 0.0 && hi > 0.0 {
-                                        2.0 * lo * hi / (lo + hi)
-                                    } else {
-                                        0.0
-                                    }
+            crate::solve::par::rows_mut(v, ncf[0]).for_each(|(row, out)| {
+                let (j, k) = (row % ncf[1], row / ncf[1]);
+                for (i, o) in out.iter_mut().enumerate() {
+                    let ci = [i, j, k];
+                    let mut sum = 0.0;
+                    let mut cnt = 0.0;
+                    for p in 0..r[t1] {
+                        for q in 0..r[t2] {
+                            let mut f = [0; 3];
+                            f[a] = ci[a] * r[a];
+                            f[t1] = ci[t1] * r[t1] + p;
+                            f[t2] = ci[t2] * r[t2] + q;
+                            let b = |m: usize| {
+                                let mut g = f;
+                                g[a] = m;
+                                self.beta[a][fidx(&n, a, g[0], g[1], g[2])]
+                            };
+                            let m = f[a];
+                            let val = if r[a] == 2 && m > 0 && m < n[a] {
+                                // Series resistance between the coarse centres:
+                                // the two half-paths, each the mean of its faces.
+                                let lo = 0.5 * (b(m - 1) + b(m));
+                                let hi = 0.5 * (b(m) + b(m + 1));
+                                if lo > 0.0 && hi > 0.0 {
+                                    2.0 * lo * hi / (lo + hi)
                                 } else {
-                                    b(m)
-                                };
-                                sum += val;
-                                cnt += 1.0;
-                            }
+                                    0.0
+                                }
+                            } else {
+                                b(m)
+                            };
+                            sum += val;
+                            cnt += 1.0;
                         }
-                        // the coarse level's nominal spacing is 2h; along an axis kept
-                        // at h the difference quotient is 4 times stronger
-                        let keep = if r[a] == 1 { 4.0 } else { 1.0 };
-                        *o = keep * sum / cnt;
                     }
-                });
+                    // the coarse level's nominal spacing is 2h; along an axis kept
+                    // at h the difference quotient is 4 times stronger
+                    let keep = if r[a] == 1 { 4.0 } else { 1.0 };
+                    *o = keep * sum / cnt;
+                }
+            });
         }
         let diag = &mut out.diag;
         diag.clear();
@@ -517,19 +508,16 @@ impl Level {
         let vol = (r[0] * r[1] * r[2]) as f64;
         // one row of coarse cells per item, its fine cells added in the fine grid's
         // (k, j, i) order, as a serial sweep over the fine grid would add them
-        diag.par_chunks_mut(nc[0].max(1))
-            .with_min_len(min_rows(nc[0]))
-            .enumerate()
-            .for_each(|(row, out)| {
-                let (jc, kc) = (row % nc[1], row / nc[1]);
-                for k in kc * r[2]..(kc + 1) * r[2] {
-                    for j in jc * r[1]..(jc + 1) * r[1] {
-                        for i in 0..n[0] {
-                            out[i / r[0]] += self.diag[cidx(&n, i, j, k)] / vol;
-                        }
+        crate::solve::par::rows_mut(diag, nc[0]).for_each(|(row, out)| {
+            let (jc, kc) = (row % nc[1], row / nc[1]);
+            for k in kc * r[2]..(kc + 1) * r[2] {
+                for j in jc * r[1]..(jc + 1) * r[1] {
+                    for i in 0..n[0] {
+                        out[i / r[0]] += self.diag[cidx(&n, i, j, k)] / vol;
                     }
                 }
-            });
+            }
+        });
         out.n = nc;
         out.h = self.h * 2.0;
         out.sides = self.sides;

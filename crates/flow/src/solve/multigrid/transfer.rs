@@ -174,17 +174,14 @@ pub(crate) fn near_weights_into(f: &Level, c: &Level, out: &mut Vec<[f64; 3]>) {
     ];
     out.clear();
     out.resize(f.cells(), [1.0; 3]);
-    out.par_chunks_mut(n[0])
-        .with_min_len(min_rows(n[0]))
-        .enumerate()
-        .for_each(|(row, o)| {
-            let (j, k) = (row % n[1], row / n[1]);
-            for (i, w) in o.iter_mut().enumerate() {
-                for (a, wa) in w.iter_mut().enumerate() {
-                    *wa = operator_weights(f, a, [i, j, k], &r, &nc, &per)[0].1;
-                }
+    crate::solve::par::rows_mut(out, n[0]).for_each(|(row, o)| {
+        let (j, k) = (row % n[1], row / n[1]);
+        for (i, w) in o.iter_mut().enumerate() {
+            for (a, wa) in w.iter_mut().enumerate() {
+                *wa = operator_weights(f, a, [i, j, k], &r, &nc, &per)[0].1;
             }
-        });
+        }
+    });
 }
 
 /// The prolongation from level l + 1 to level l as seen by [`crate::solve::multigrid::galerkin`].
@@ -229,24 +226,20 @@ impl Multigrid {
         let r = [n[0] / nc[0], n[1] / nc[1], n[2] / nc[2]];
         let vol = (r[0] * r[1] * r[2]) as f64;
         if !self.symmetric || self.prolongation == Prolongation::Constant {
-            rc.par_chunks_mut(nc[0])
-                .with_min_len(min_rows(nc[0]))
-                .enumerate()
-                .for_each(|(row, out)| {
-                    let (jc, kc) = (row % nc[1], row / nc[1]);
-                    for (ic, o) in out.iter_mut().enumerate() {
-                        let mut s = 0.0;
-                        for dk in 0..r[2] {
-                            for dj in 0..r[1] {
-                                for di in 0..r[0] {
-                                    s += rf
-                                        [cidx(&n, ic * r[0] + di, jc * r[1] + dj, kc * r[2] + dk)];
-                                }
+            crate::solve::par::rows_mut(rc, nc[0]).for_each(|(row, out)| {
+                let (jc, kc) = (row % nc[1], row / nc[1]);
+                for (ic, o) in out.iter_mut().enumerate() {
+                    let mut s = 0.0;
+                    for dk in 0..r[2] {
+                        for dj in 0..r[1] {
+                            for di in 0..r[0] {
+                                s += rf[cidx(&n, ic * r[0] + di, jc * r[1] + dj, kc * r[2] + dk)];
                             }
                         }
-                        *o = s / vol;
                     }
-                });
+                    *o = s / vol;
+                }
+            });
             return;
         }
         let per = [
@@ -334,54 +327,48 @@ impl Multigrid {
             f.sides[4] == Side::Periodic,
         ];
         if mode == Prolongation::Constant {
-            xf.par_chunks_mut(n[0])
-                .with_min_len(min_rows(n[0]))
-                .enumerate()
-                .for_each(|(row, out)| {
-                    let (j, k) = (row % n[1], row / n[1]);
-                    for (i, o) in out.iter_mut().enumerate() {
-                        *o += ec[cidx(&nc, i / r[0], j / r[1], k / r[2])];
-                    }
-                });
+            crate::solve::par::rows_mut(xf, n[0]).for_each(|(row, out)| {
+                let (j, k) = (row % n[1], row / n[1]);
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o += ec[cidx(&nc, i / r[0], j / r[1], k / r[2])];
+                }
+            });
             return;
         }
         let near = (mode == Prolongation::Operator).then_some(&self.near[l][..]);
-        xf.par_chunks_mut(n[0])
-            .with_min_len(min_rows(n[0]))
-            .enumerate()
-            .for_each(|(row, out)| {
-                let (j, k) = (row % n[1], row / n[1]);
-                // the y and z pairs' coarse cells depend on the row only
-                let (gj, gk) = (
-                    linear_weights(1, j, &r, &nc, &per),
-                    linear_weights(2, k, &r, &nc, &per),
-                );
-                let rows = [
-                    [
-                        cidx(&nc, 0, gj[0].0, gk[0].0),
-                        cidx(&nc, 0, gj[1].0, gk[0].0),
-                    ],
-                    [
-                        cidx(&nc, 0, gj[0].0, gk[1].0),
-                        cidx(&nc, 0, gj[1].0, gk[1].0),
-                    ],
-                ];
-                let c0 = cidx(&n, 0, j, k);
-                for (i, o) in out.iter_mut().enumerate() {
-                    let [wi, wj, wk] = row_weights(near, c0 + i, i, gj, gk, &r, &nc, &per);
-                    let mut s = 0.0;
-                    for (&(_, ak), rk) in wk.iter().zip(&rows) {
-                        if ak == 0.0 {
-                            continue;
-                        }
-                        for (&(_, aj), &row) in wj.iter().zip(rk) {
-                            for &(ci, ai) in &wi {
-                                s += ai * aj * ak * ec[row + ci];
-                            }
+        crate::solve::par::rows_mut(xf, n[0]).for_each(|(row, out)| {
+            let (j, k) = (row % n[1], row / n[1]);
+            // the y and z pairs' coarse cells depend on the row only
+            let (gj, gk) = (
+                linear_weights(1, j, &r, &nc, &per),
+                linear_weights(2, k, &r, &nc, &per),
+            );
+            let rows = [
+                [
+                    cidx(&nc, 0, gj[0].0, gk[0].0),
+                    cidx(&nc, 0, gj[1].0, gk[0].0),
+                ],
+                [
+                    cidx(&nc, 0, gj[0].0, gk[1].0),
+                    cidx(&nc, 0, gj[1].0, gk[1].0),
+                ],
+            ];
+            let c0 = cidx(&n, 0, j, k);
+            for (i, o) in out.iter_mut().enumerate() {
+                let [wi, wj, wk] = row_weights(near, c0 + i, i, gj, gk, &r, &nc, &per);
+                let mut s = 0.0;
+                for (&(_, ak), rk) in wk.iter().zip(&rows) {
+                    if ak == 0.0 {
+                        continue;
+                    }
+                    for (&(_, aj), &row) in wj.iter().zip(rk) {
+                        for &(ci, ai) in &wi {
+                            s += ai * aj * ak * ec[row + ci];
                         }
                     }
-                    *o += s;
                 }
-            });
+                *o += s;
+            }
+        });
     }
 }
