@@ -73,33 +73,34 @@ impl Solver {
         b: usize,
         idx: [isize; 3],
     ) -> (f64, f64) {
-        let sh = |d: isize| {
-            let mut q = idx;
-            q[b] += d;
-            q
-        };
+        // every value is read at a storage index stepped by strides from the one
+        // index computed per array (the same values as `at` on shifted indices)
+        let (va, sa) = (&v[a].data, v[a].stride(b));
+        let c = v[a].flat(idx);
         let dens = |phi: f64| rho.1 + (rho.0 - rho.1) * phi.clamp(0.0, 1.0);
         let (u_adv, f) = if b == a {
-            let u = 0.5 * (v[a].at(idx) + v[a].at(sh(1)));
+            let u = 0.5 * (va[c] + va[c + sa]);
             (u, u * dens(share.pmid[a].at(idx)))
         } else {
-            let q = sh(1);
-            let mut qm = q;
-            qm[a] -= 1;
-            let (vq, vm) = (v[b].at(q), v[b].at(qm));
+            let mut q = idx;
+            q[b] += 1;
+            let (vb, pf) = (&v[b], &share.pface[b]);
+            let (cq, fq) = (vb.flat(q), pf.flat(q));
+            let (vq, vm) = (vb.data[cq], vb.data[cq - vb.stride(a)]);
             (
                 0.5 * (vq + vm),
-                0.5 * (vq * dens(share.pface[b].at(q)) + vm * dens(share.pface[b].at(qm))),
+                0.5 * (vq * dens(pf.data[fq]) + vm * dens(pf.data[fq - pf.stride(a)])),
             )
         };
         let dir = if u_adv != 0.0 { u_adv } else { f };
         if dir == 0.0 {
             return (0.0, 0.0);
         }
+        // upwind-upwind, upwind and downwind values of component a along b
         let (iuu, iu, id) = if dir > 0.0 {
-            (sh(-1), idx, sh(1))
+            (c - sa, c, c + sa)
         } else {
-            (sh(2), sh(1), idx)
+            (c + 2 * sa, c + sa, c)
         };
         // The mean of two cell faces' fluxes can carry liquid from the half of a cell
         // that belongs to the neighbouring control volume: bounded by the donor
@@ -107,11 +108,15 @@ impl Solver {
         // densities for a Courant number below 1/2 per axis; without it a dam break's
         // front drove face densities negative).
         let f = if u_adv != 0.0 {
-            u_adv * (f / u_adv).clamp(rho.1, pr[a].at(iu).max(rho.1))
+            let mut up = idx;
+            if dir <= 0.0 {
+                up[b] += 1;
+            }
+            u_adv * (f / u_adv).clamp(rho.1, pr[a].at(up).max(rho.1))
         } else {
             f
         };
-        let q = koren(v[a].at(iuu), v[a].at(iu), v[a].at(id));
+        let q = koren(va[iuu], va[iu], va[id]);
         (f, f * q)
     }
 

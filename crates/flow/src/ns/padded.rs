@@ -189,9 +189,26 @@ impl Padded {
 
     #[inline]
     pub(super) fn at(&self, idx: [isize; 3]) -> f64 {
+        self.data[self.flat(idx)]
+    }
+
+    /// The storage index of field index `idx` (ghosts included): [`Padded::at`] reads
+    /// `data[flat(idx)]`, and `flat(idx) + d stride(b)` is the value d along axis b.
+    #[inline]
+    pub(super) fn flat(&self, idx: [isize; 3]) -> usize {
         let i = (idx[0] + self.ghost[0]) as usize;
         let j = (idx[1] + self.ghost[1]) as usize;
         let k = (idx[2] + self.ghost[2]) as usize;
-        self.data[i + self.size[0] * (j + self.size[1] * k)]
+        i + self.size[0] * (j + self.size[1] * k)
+    }
+
+    /// The storage distance between neighbours along axis b (see [`Padded::flat`]).
+    #[inline]
+    pub(super) fn stride(&self, b: usize) -> usize {
+        match b {
+            0 => 1,
+            1 => self.size[0],
+            _ => self.size[0] * self.size[1],
+        }
     }
 }
