@@ -1,4 +1,4 @@
-//! Hysing test case 2 (density ratio 1000): `cargo run --release -p flow --example bubble2 N [T_END] [implicit]` (env CFL)
+//! Hysing test case 2 (density ratio 1000): `cargo run --release -p flow --example bubble2 N [T_END] [implicit]` (env CFL, DT_MAX: the largest step)
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let n: usize = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(40);
@@ -9,8 +9,13 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0.5);
+    let dt_max: f64 = std::env::var("DT_MAX")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(f64::INFINITY);
     let control = flow::StepControl {
         implicit_viscosity: implicit,
+        dt_max,
         poisson_tol: 1e-9,
         cfl,
         ..Default::default()
