@@ -96,10 +96,13 @@ impl Solver {
         if dir == 0.0 {
             return (0.0, 0.0);
         }
-        // upwind-upwind, upwind and downwind values of component a along b
+        // upwind-upwind, upwind and downwind values of component a along b, and the
+        // upwind face's field index
+        let mut up = idx;
         let (iuu, iu, id) = if dir > 0.0 {
             (c - sa, c, c + sa)
         } else {
+            up[b] += 1;
             (c + 2 * sa, c + sa, c)
         };
         // The mean of two cell faces' fluxes can carry liquid from the half of a cell
@@ -108,10 +111,6 @@ impl Solver {
         // densities for a Courant number below 1/2 per axis; without it a dam break's
         // front drove face densities negative).
         let f = if u_adv != 0.0 {
-            let mut up = idx;
-            if dir <= 0.0 {
-                up[b] += 1;
-            }
             u_adv * (f / u_adv).clamp(rho.1, pr[a].at(up).max(rho.1))
         } else {
             f
