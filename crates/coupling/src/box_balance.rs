@@ -30,6 +30,8 @@ pub struct BoxBalance {
     /// Per step: (t_mid \[s\], surface-integral force, box-balance force) \[N\], the half
     /// domain's (z >= 0), the surface force the mean over the step's ends.
     pub series: Vec<(f64, f64, f64)>,
+    /// Per step, the surface-integral force's pressure part \[N\] (same means).
+    pub surface_pressure: Vec<f64>,
     /// Largest |F_box - F_surface| over the second half of the run, over the largest
     /// |F_surface| there.
     pub max_rel_diff: f64,
@@ -44,26 +46,39 @@ impl BoxBalance {
     /// the coupled model carries through its added mass instead of the flow's force.
     pub fn components(&self, freq: f64) -> ((f64, f64), (f64, f64)) {
         let second = &self.series[self.series.len() / 2..];
-        let w = 2.0 * PI * freq;
-        // least squares of a + b sin + c cos over the samples (the window need not
-        // hold a whole number of periods: 2 / (freq dt) steps seldom split evenly)
-        let fit = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
-            let mut m = [[0.0f64; 3]; 3];
-            let mut r = [0.0f64; 3];
-            for x in second {
-                let phi = [1.0, (w * x.0).sin(), (w * x.0).cos()];
-                for i in 0..3 {
-                    for j in 0..3 {
-                        m[i][j] += phi[i] * phi[j];
-                    }
-                    r[i] += phi[i] * f(x);
-                }
-            }
-            let c = solve3(m, r);
-            (c[1], c[2])
-        };
-        (fit(&|x| x.1), fit(&|x| x.2))
+        (
+            sin_cos(second.iter().map(|x| (x.0, x.1)), freq),
+            sin_cos(second.iter().map(|x| (x.0, x.2)), freq),
+        )
     }
+
+    /// [`BoxBalance::components`] of the surface force's pressure part alone (its
+    /// viscous part is the surface force's less this) \[N\].
+    pub fn pressure_components(&self, freq: f64) -> (f64, f64) {
+        let h = self.series.len() / 2;
+        let t = self.series[h..].iter().map(|x| x.0);
+        sin_cos(t.zip(self.surface_pressure[h..].iter().copied()), freq)
+    }
+}
+
+/// Least squares of a + b sin(omega t) + c cos(omega t) over the samples (t, f); returns
+/// (b, c). The window need not hold a whole number of periods (2 / (freq dt) steps
+/// seldom split evenly), hence the fit rather than Fourier sums.
+fn sin_cos(samples: impl Iterator<Item = (f64, f64)>, freq: f64) -> (f64, f64) {
+    let w = 2.0 * PI * freq;
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for (t, f) in samples {
+        let phi = [1.0, (w * t).sin(), (w * t).cos()];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += phi[i] * phi[j];
+            }
+            r[i] += phi[i] * f;
+        }
+    }
+    let c = solve3(m, r);
+    (c[1], c[2])
 }
 
 /// Cramer's rule for a 3 x 3 system (the fit's normal equations: well conditioned).
@@ -132,16 +147,18 @@ fn run(
     // 5 mm beyond the capsule's ends, 2.5 mm beside it, 12 mm inside the lumen
     let lo = [c[0] - half_len - 5e-3, c[1] - 8e-3, 0.0];
     let hi = [c[0] + half_len + 5e-3, c[1] + 8e-3, 8e-3];
-    // (surface force, box surface term S, box momentum M, box mass m)
-    let surface = |f: &CfdFluid| -> (f64, f64, f64, f64) {
+    // (surface force, box surface term S, box momentum M, box mass m, the surface
+    // force's pressure part)
+    let surface = |f: &CfdFluid| -> (f64, f64, f64, f64, f64) {
         let s = f.solver();
-        let fs = s.body_forces([0.0; 3])[CAPSULE.0].total()[0];
+        let forces = s.body_forces([0.0; 3])[CAPSULE.0];
         let fb = s.control_volume_force(lo, hi)[0];
         let (mass, m) = s.box_contents(lo, hi);
-        (fs, fb, m[0], mass)
+        (forces.total()[0], fb, m[0], mass, forces.pressure[0])
     };
     let mut prev = surface(&f);
     let mut series = Vec::with_capacity(steps);
+    let mut surface_pressure = Vec::with_capacity(steps);
     for k in 0..steps {
         let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
         let (u, a) = motion(t0, t1);
@@ -157,6 +174,7 @@ fn run(
         let body = f.solver().body[0];
         let f_box = 0.5 * (prev.1 + now.1) + now.3 * body - (now.2 - prev.2) / dt;
         series.push((0.5 * (t0 + t1), 0.5 * (prev.0 + now.0), f_box));
+        surface_pressure.push(0.5 * (prev.4 + now.4));
         prev = now;
     }
     let second = &series[steps / 2..];
@@ -165,6 +183,7 @@ fn run(
     Ok(BoxBalance {
         cell,
         series,
+        surface_pressure,
         max_rel_diff: diff / scale,
     })
 }
@@ -179,7 +198,7 @@ mod tests {
         let (f, dt): (f64, f64) = (30.0, 5e-4);
         let steps = (2.0 / (f * dt)).round() as usize;
         let w = 2.0 * PI * f;
-        let series = (0..steps)
+        let series: Vec<(f64, f64, f64)> = (0..steps)
             .map(|k| {
                 let t = (k as f64 + 0.5) * dt;
                 (
@@ -189,13 +208,23 @@ mod tests {
                 )
             })
             .collect();
+        let surface_pressure = series.iter().map(|x| x.2).collect();
         let b = BoxBalance {
             cell: 1.0,
             series,
+            surface_pressure,
             max_rel_diff: 0.0,
         };
         let ((ss, sc), (bs, bc)) = b.components(f);
-        for (got, want) in [(ss, 3.0), (sc, -2.0), (bs, 0.0), (bc, 0.5)] {
+        let (ps, pc) = b.pressure_components(f);
+        for (got, want) in [
+            (ss, 3.0),
+            (sc, -2.0),
+            (bs, 0.0),
+            (bc, 0.5),
+            (ps, 0.0),
+            (pc, 0.5),
+        ] {
             assert!((got - want).abs() < 1e-9, "{got} {want}");
         }
     }

@@ -232,14 +232,15 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
          The two forces are also split into their parts in phase with the velocity (the drag, what \
          moves the capsule) and with the acceleration (inertial; the coupled model carries it through \
          its added mass from the unit-acceleration solve, not through this force).\n\n\
-         | cell [mm] | largest surface force [N] (half domain) | largest difference / largest force | drag part: surface / box [mN] | inertial part: surface / box [mN] | rigid: surface / rho V A - 1 | rigid: box / rho V A - 1 | time |\n|---|---|---|---|---|---|---|---|"
+         | cell [mm] | largest surface force [N] (half domain) | largest difference / largest force | drag part: surface / box [mN] | inertial part: surface / box [mN] | the surface's inertial part: pressure / viscous [mN] | rigid: surface / rho V A - 1 | rigid: box / rho V A - 1 | time |\n|---|---|---|---|---|---|---|---|---|"
     );
     let p = TubeProblem::baseline(0.05, 0.3);
     let half_v = 0.5 * p.shape().volume();
     let cells: &[f64] = if quick { &[2e-3] } else { &[2e-3, 1e-3] };
     let mut at_capsule = f64::NAN;
-    // per grid: (cell, max difference, drag parts, inertial parts), (surface, box) each
-    type Parts = (f64, f64, (f64, f64), (f64, f64));
+    // per grid: (cell, max difference, drag parts, inertial parts, the surface's
+    // inertial pressure part), (surface, box) each
+    type Parts = (f64, f64, (f64, f64), (f64, f64), f64);
     let mut parts: Vec<Parts> = Vec::new();
     for &h in cells {
         let t = std::time::Instant::now();
@@ -253,15 +254,18 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
             .iter()
             .fold(0.0f64, |m, x| m.max(x.1.abs()));
         let ((s_drag, s_inertial), (b_drag, b_inertial)) = osc.components(30.0);
+        let (_, p_inertial) = osc.pressure_components(30.0);
         let _ = writeln!(
             s,
-            "| {} | {peak:.4e} | {:.2} % | {:.3} / {:.3} | {:.3} / {:.3} | {:+.2} % | {:+.2} % | {:.0} s |",
+            "| {} | {peak:.4e} | {:.2} % | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:+.2} % | {:+.2} % | {:.0} s |",
             1e3 * h,
             100.0 * osc.max_rel_diff,
             1e3 * s_drag,
             1e3 * b_drag,
             1e3 * s_inertial,
             1e3 * b_inertial,
+            1e3 * p_inertial,
+            1e3 * (s_inertial - p_inertial),
             100.0 * (fs / want - 1.0),
             100.0 * (fb / want - 1.0),
             t.elapsed().as_secs_f64()
@@ -274,13 +278,17 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
             osc.max_rel_diff,
             (s_drag, b_drag),
             (s_inertial, b_inertial),
+            p_inertial,
         ));
     }
     let _ = writeln!(s);
-    if let [(h0, d0, drag0, in0), (h1, d1, drag1, in1)] = parts[..] {
+    if let [(h0, d0, drag0, in0, pr0), (h1, d1, drag1, in1, pr1)] = parts[..] {
         // second-order extrapolation of the inertial parts to zero cell size
         let extrapolate = |a: f64, b: f64| b + (b - a) / ((h0 / h1).powi(2) - 1.0);
         let (ls, lb) = (extrapolate(in0.0, in1.0), extrapolate(in0.1, in1.1));
+        // the surface's inertial part split: pressure, and viscous (the rest)
+        let lp = extrapolate(pr0, pr1);
+        let lv = extrapolate(in0.0 - pr0, in1.0 - pr1);
         let _ = writeln!(
             s,
             "**Reading.** The rigid case checks both estimates against the closed form rho V A. In \
@@ -289,7 +297,10 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
              inertial part: extrapolated at second order both tend to the same limit ({:.3} mN from \
              the surface, {:.3} mN from the box), which the surface integral misses by {:+.0} % at \
              {} mm and the box by {:+.0} % (the 30 Hz Stokes layer, sqrt(2 nu / omega) = 1.7 mm, is \
-             thinner than a 2 mm cell). The drag parts agree far better: surface / box - 1 = {:+.1} % \
+             thinner than a 2 mm cell). Split, the surface integral's inertial part is its \
+             viscous traction's shortfall: extrapolated the same way, pressure {:.3} and viscous {:.3} \
+             mN, of which {} mm gives {:+.0} % and {:+.0} %; the wall shear of a Stokes layer \
+             thinner than a cell is what the wall-distance fit cannot see. The drag parts agree far better: surface / box - 1 = {:+.1} % \
              at {} mm, {:+.1} % at {} mm, each within {:.1} % of its value on the other grid. The \
              coupled model takes its force from the surface integral (plus the added mass's \
              implicit correction within a coupling interval), so at 2 mm its inertial part is \
@@ -307,6 +318,11 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
             100.0 * (in0.0 / ls - 1.0),
             1e3 * h0,
             100.0 * (in0.1 / lb - 1.0),
+            1e3 * lp,
+            1e3 * lv,
+            1e3 * h0,
+            100.0 * (pr0 / lp - 1.0),
+            100.0 * ((in0.0 - pr0) / lv - 1.0),
             100.0 * (drag0.0 / drag0.1 - 1.0),
             1e3 * h0,
             100.0 * (drag1.0 / drag1.1 - 1.0),
