@@ -300,7 +300,7 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
              thinner than a 2 mm cell). Split, the surface integral's inertial part is its \
              viscous traction's shortfall: extrapolated the same way, pressure {:.3} and viscous {:.3} \
              mN, of which {} mm gives {:+.0} % and {:+.0} %; the wall shear of a Stokes layer \
-             thinner than a cell is what the wall-distance fit cannot see. The drag parts agree far better: surface / box - 1 = {:+.1} % \
+             thinner than a cell, which the grid's flow does not resolve. The drag parts agree far better: surface / box - 1 = {:+.1} % \
              at {} mm, {:+.1} % at {} mm, each within {:.1} % of its value on the other grid. The \
              coupled model takes its force from the surface integral (plus the added mass's \
              implicit correction within a coupling interval), so at 2 mm its inertial part is \
