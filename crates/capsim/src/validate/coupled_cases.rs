@@ -297,10 +297,10 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
              inertial part: extrapolated at second order both tend to the same limit ({:.3} mN from \
              the surface, {:.3} mN from the box), which the surface integral misses by {:+.0} % at \
              {} mm and the box by {:+.0} % (the 30 Hz Stokes layer, sqrt(2 nu / omega) = 1.7 mm, is \
-             thinner than a 2 mm cell). Split, the surface integral's inertial part is its \
-             viscous traction's shortfall: extrapolated the same way, pressure {:.3} and viscous {:.3} \
-             mN, of which {} mm gives {:+.0} % and {:+.0} %; the wall shear of a Stokes layer \
-             thinner than a cell, which the grid's flow does not resolve. The drag parts agree far better: surface / box - 1 = {:+.1} % \
+             thinner than a 2 mm cell). Split and extrapolated the same way, the surface \
+             integral's inertial part is pressure {:.3} and viscous traction {:.3} mN, of which {} mm \
+             gives {:+.0} % and {:+.0} %: the shortfall is mostly the {}. The drag parts agree far \
+             better: surface / box - 1 = {:+.1} % \
              at {} mm, {:+.1} % at {} mm, each within {:.1} % of its value on the other grid. The \
              coupled model takes its force from the surface integral (plus the added mass's \
              implicit correction within a coupling interval), so at 2 mm its inertial part is \
@@ -323,6 +323,12 @@ pub(super) fn box_balance_section(s: &mut Report, quick: bool) -> Result<()> {
             1e3 * h0,
             100.0 * (pr0 / lp - 1.0),
             100.0 * ((in0.0 - pr0) / lv - 1.0),
+            // which part misses more, named from the figures rather than assumed
+            if ((in0.0 - pr0) - lv).abs() > (pr0 - lp).abs() {
+                "viscous traction's (the wall shear of a Stokes layer thinner than a cell)"
+            } else {
+                "pressure's"
+            },
             100.0 * (drag0.0 / drag0.1 - 1.0),
             1e3 * h0,
             100.0 * (drag1.0 / drag1.1 - 1.0),
