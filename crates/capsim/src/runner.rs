@@ -44,14 +44,28 @@ pub struct CheckpointFile {
 
 /// The version [`CheckpointFile`]s are written with. Bumped whenever a saved state's
 /// layout changes (bincode is not self-describing: an older layout would not read back);
-/// 3: the flow state carries the implicit viscous solve's warm starts.
-pub const CHECKPOINT_VERSION: u32 = 3;
+/// 3: the flow state carries the implicit viscous solve's warm starts; 4: and the
+/// wetting band's ghost liquid beyond the domain's sides.
+pub const CHECKPOINT_VERSION: u32 = 4;
 
 impl CheckpointFile {
     /// Reads a checkpoint file.
     pub fn read(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path)
             .with_context(|| format!("reading checkpoint {}", path.display()))?;
+        // the version first (the file's first 4 bytes, little-endian): an older layout
+        // would not deserialise, and its error would not say why
+        if let Some(v) = bytes
+            .get(..4)
+            .map(|b| u32::from_le_bytes(b.try_into().unwrap()))
+        {
+            if v != CHECKPOINT_VERSION && v < 1000 {
+                anyhow::bail!(
+                    "{}: checkpoint version {v} (this capsim reads {CHECKPOINT_VERSION})",
+                    path.display()
+                );
+            }
+        }
         let f: Self = bincode::deserialize(&bytes)
             .with_context(|| format!("{} is not a capsim checkpoint", path.display()))?;
         if f.version != CHECKPOINT_VERSION {

@@ -249,6 +249,8 @@ fn a_killed_cfd_run_resumes_to_the_same_bits() {
     let mut bytes = std::fs::read(killed.join("default.checkpoint")).unwrap();
     let version = u32::from_le_bytes(bytes[..4].try_into().unwrap());
     bytes[..4].copy_from_slice(&(version - 1).to_le_bytes());
+    // (and cut short, as an older layout that would not deserialise)
+    bytes.truncate(bytes.len() / 2);
     let old = tmpdir("resume-old-version");
     std::fs::write(old.join("default.checkpoint"), &bytes).unwrap();
     let o = capsim()

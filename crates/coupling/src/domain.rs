@@ -128,7 +128,30 @@ impl Layout {
         let ny = ((2.0 * p.lumen_radius / h).ceil() as usize + 2).next_multiple_of(4);
         let nz = ((p.lumen_radius / h).ceil() as usize + 1).next_multiple_of(4);
         let grid = Grid::new_3d(nx, ny, nz, h);
-        let axis_y = 0.5 * ny as f64 * h;
+        Self::on(p, s, grid, 0.5 * ny as f64 * h)
+    }
+
+    /// The layout with `margins` = (below, above, beside) cells of solid beyond the
+    /// lumen's ceil(2 R / h) by ceil(R / h) cells (at least one each), and the lumen
+    /// where [`Layout::new`] puts it relative to the cells: how much of the tube's
+    /// solid the grid holds must not change the flow (a test checks it).
+    #[cfg(test)]
+    pub(crate) fn with_margins(p: &TubeProblem, s: &CfdSettings, margins: [usize; 3]) -> Self {
+        let h = s.cell;
+        let nx = (((s.length / h) / 4.0).round().max(1.0) as usize) * 4;
+        let inner = (2.0 * p.lumen_radius / h).ceil() as usize;
+        let [below, above, beside] = margins.map(|m| m.max(1));
+        let ny = inner + below + above;
+        let nz = (p.lumen_radius / h).ceil() as usize + beside;
+        // Layout::new's axis lies half a cell off a grid line when ny - inner is odd
+        let half = 0.5 * ((((inner + 2).next_multiple_of(4) - inner) % 2) as f64);
+        let grid = Grid::new_3d(nx, ny, nz, h);
+        Self::on(p, s, grid, (below as f64 + 0.5 * inner as f64 + half) * h)
+    }
+
+    /// The rest of the layout on `grid` with the tube's axis at `axis_y`.
+    fn on(p: &TubeProblem, s: &CfdSettings, grid: Grid, axis_y: f64) -> Self {
+        let (nx, h) = (grid.nx, grid.h);
         let bottom_y = axis_y - p.lumen_radius;
         let capsule_centre = [
             0.5 * nx as f64 * h,
@@ -243,17 +266,22 @@ mod tests {
         TubeProblem::baseline(depth, 0.3)
     }
 
-    #[test]
-    fn layout_puts_the_capsule_on_the_bottom_and_the_surface_at_the_depth() {
-        let p = problem(5.5e-3);
-        let s = CfdSettings {
+    /// 2 mm cells, a 1 mm clearance, `length` \[m\] of tube.
+    fn settings(length: f64) -> CfdSettings {
+        CfdSettings {
             cell: 2e-3,
-            length: 0.06,
+            length,
             clearance: 1e-3,
             coupling_interval: 5e-4,
             added_mass_every: 10,
             film: 1e-3,
-        };
+        }
+    }
+
+    #[test]
+    fn layout_puts_the_capsule_on_the_bottom_and_the_surface_at_the_depth() {
+        let p = problem(5.5e-3);
+        let s = settings(0.06);
         let l = Layout::new(&p, &s);
         assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (32, 16, 8));
         // 24 mm of lumen in 16 cells of 2 mm: two cells of solid below it
@@ -264,5 +292,47 @@ mod tests {
         let col: f64 = (0..l.grid.ny).map(|j| c[l.grid.c(0, j, 0)]).sum::<f64>() * s.cell;
         assert!((col - (4e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
         assert!(Layout::new(&problem(0.03), &s).surface_y.is_none());
+    }
+
+    /// Session 21's finding: the coupled answer moved with how much of the tube's
+    /// solid the grid held (1.5 mm: 17.28 to 18.03 mm at 1 s over margins of 1 to 4
+    /// cells), because height columns from the contact lines, their curvatures' means
+    /// and the band's mirror points read the far solid or the domain side's mirror
+    /// ghosts. The same start on grids with 1 and with 3 / 2 / 3
+    /// cells of solid below / above / beside the lumen must give the same flow.
+    #[test]
+    fn the_flow_does_not_depend_on_how_much_solid_the_grid_holds() {
+        let p = problem(5.5e-3);
+        let s = settings(0.032);
+        let run = |m: [usize; 3]| {
+            let l = Layout::with_margins(&p, &s, m);
+            let mut sv = l.solver(&p).unwrap();
+            for _ in 0..4 {
+                let dt = sv.stable_dt();
+                sv.step(dt).unwrap();
+            }
+            (l.grid, sv)
+        };
+        let (ga, a) = run([1, 1, 1]);
+        let (gb, b) = run([3, 2, 3]);
+        let ca = &a.two_phase.as_ref().unwrap().vof.c;
+        let cb = &b.two_phase.as_ref().unwrap().vof.c;
+        let vmax = a.vel.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(vmax > 1e-6, "the start moves: {vmax:e} m/s");
+        let (mut dc, mut dv) = (0.0f64, 0.0f64);
+        for k in 0..ga.nz {
+            for j in 0..ga.ny {
+                for i in 0..ga.nx {
+                    dc = dc.max((ca[ga.c(i, j, k)] - cb[gb.c(i, j + 2, k)]).abs());
+                    dv = dv.max((a.vel.y[ga.fy(i, j, k)] - b.vel.y[gb.fy(i, j + 2, k)]).abs());
+                }
+            }
+        }
+        // (the solves' tolerances leave differences near 1e-8 in the fractions; the
+        // far solid's readings left 4e-4)
+        assert!(
+            dc < 1e-7 && dv < 1e-6 * vmax,
+            "fractions differ by {dc:e}, vertical velocities by {dv:e} m/s (max {vmax:e})"
+        );
     }
 }

@@ -187,8 +187,19 @@ pub struct TubeSection {
 }
 
 impl TubeSection {
-    /// The set-up on cells of `cell` \[m\] (module documentation).
+    /// The set-up on cells of `cell` \[m\] (module documentation): the lumen with two
+    /// or more cells of solid below and above it, the rows a multiple of 4.
     pub fn new(cell: f64) -> Result<Self, FlowError> {
+        Self::build(cell, None)
+    }
+
+    /// [`TubeSection::new`] with `below` rows of solid under the lumen and two above
+    /// it: how much of the tube's solid the grid holds must not change the flow.
+    pub fn with_solid_below(cell: f64, below: usize) -> Result<Self, FlowError> {
+        Self::build(cell, Some(below))
+    }
+
+    fn build(cell: f64, below: Option<usize>) -> Result<Self, FlowError> {
         if !(cell > 0.0 && cell <= 2e-3) {
             return Err(FlowError::Invalid {
                 what: "tube meniscus cell size [m]",
@@ -200,9 +211,15 @@ impl TubeSection {
         let (liquid, air) = FLUIDS;
         let h = cell;
         let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
-        let ny = ((2.0 * r / h).ceil() as usize + 2).next_multiple_of(4);
+        let inner = (2.0 * r / h).ceil() as usize;
+        let (ny, cy) = match below {
+            None => {
+                let ny = (inner + 2).next_multiple_of(4);
+                (ny, 0.5 * ny as f64 * h)
+            }
+            Some(b) => (inner + b + 2, (b as f64 + 0.5 * inner as f64) * h),
+        };
         let grid = Grid::new_2d(nx, ny, h);
-        let cy = 0.5 * ny as f64 * h;
         let level = cy - depth;
         let wall = Bc::Wall { velocity: [0.0; 3] };
         let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
@@ -328,6 +345,34 @@ pub fn tube_meniscus(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Session 21's finding: at 1.5 mm the meniscus rose 0.042 mm in 0.1 s with two
+    /// rows of solid under the lumen and 0.327 mm (with 1.1 cm/s of air at the contact
+    /// line) with three or more, because a height column from the contact line walked
+    /// seven cells down the tube's solid, past the wetting band, and summed the
+    /// fractions the far solid started with. How much solid the grid holds must not
+    /// change the flow.
+    #[test]
+    fn the_meniscus_does_not_depend_on_the_solid_below_the_lumen() {
+        let rise = |below: usize| {
+            let mut sec = TubeSection::with_solid_below(1.5e-3, below).unwrap();
+            let l0 = sec.centre_level();
+            while sec.solver.t < 0.05 - 1e-12 {
+                let dt = sec.solver.stable_dt().min(0.05 - sec.solver.t);
+                sec.solver.step(dt).unwrap();
+            }
+            let umax = sec.solver.vel.values().fold(0.0f64, |m, v| m.max(v.abs()));
+            (sec.centre_level() - l0, umax)
+        };
+        let (r2, u2) = rise(2);
+        for below in [3, 5] {
+            let (r, u) = rise(below);
+            assert!(
+                (r - r2).abs() <= 1e-6 * r2.abs() && (u - u2).abs() <= 1e-6 * u2,
+                "{below} rows: rise {r:e} m, max |u| {u:e} m/s; 2 rows: {r2:e}, {u2:e}"
+            );
+        }
+    }
 
     #[test]
     fn the_wetting_tube_gives_the_same_bits_on_one_and_two_threads() {

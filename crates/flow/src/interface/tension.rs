@@ -98,6 +98,27 @@ pub(crate) struct Fractions<'a> {
     c: &'a [f64],
     /// cot(theta) of the contact angle per side (0: 90 degrees, the mirror).
     cot: [f64; 6],
+    /// What the embedded bodies make of the fractions (None: no bodies, every cell
+    /// means what it holds).
+    bodies: Option<InBodies<'a>>,
+}
+
+/// Which fractions mean something when embedded bodies cut the grid: the fluid cells
+/// and the wetting band's solid parts (whose ghost liquid the refresh keeps at the
+/// contact angle), not the wholly solid cells deeper in a body, which hold whatever
+/// they started with; and the band continued beyond the domain's sides.
+#[derive(Clone, Copy)]
+pub(crate) struct InBodies<'a> {
+    /// Per cell: its fraction means something (`WettingBand::defined`).
+    pub(crate) defined: &'a [bool],
+    /// The band's ghost liquid beyond the domain's sides (`Vof::outside`: NaN far
+    /// solid, infinite where no band continues).
+    pub(crate) outside: &'a [f64],
+    /// The cells' open fractions (`SolidFractions::cell`).
+    pub(crate) open: &'a [f64],
+    /// The continued band's cells within two cells of the grid: those the curvature
+    /// fall-back's means reach (`WettingBand::outside_near`).
+    pub(crate) near: &'a [[isize; 3]],
 }
 
 impl<'a> Fractions<'a> {
@@ -111,7 +132,91 @@ impl<'a> Fractions<'a> {
                 cot[side] = 1.0 / t.tan();
             }
         }
-        Self { g, bc, c, cot }
+        Self {
+            g,
+            bc,
+            c,
+            cot,
+            bodies: None,
+        }
+    }
+
+    /// With the embedded bodies' reading of the fractions ([`InBodies`]).
+    pub(crate) fn in_bodies(mut self, bodies: Option<InBodies<'a>>) -> Self {
+        self.bodies = bodies;
+        self
+    }
+
+    /// Whether the fraction at a possibly out-of-range cell means something: a cell
+    /// beyond a side takes the answer of the cell `at` mirrors or wraps it to; the
+    /// other ghosts (inflow, pool, contact angle) are defined by their side.
+    fn is_defined(&self, idx: [isize; 3]) -> bool {
+        let Some(InBodies { defined, .. }) = self.bodies else {
+            return true;
+        };
+        let n = [self.g.nx as isize, self.g.ny as isize, self.g.nz as isize];
+        let mut q = [0usize; 3];
+        for a in 0..3 {
+            let x = idx[a];
+            if x >= 0 && x < n[a] {
+                q[a] = x as usize;
+                continue;
+            }
+            if n[a] == 1 {
+                q[a] = 0;
+                continue;
+            }
+            let side = 2 * a + usize::from(x >= n[a]);
+            q[a] = match self.bc[side] {
+                Bc::Periodic => x.rem_euclid(n[a]) as usize,
+                Bc::Inflow { .. } | Bc::Pool { .. } | Bc::ParabolicInflow { .. } => return true,
+                _ if self.cot[side] != 0.0 => return true,
+                Bc::Wall { .. } if self.bodies.is_some() => {
+                    // beyond a wall in a body: the band's continuation, or far solid
+                    let InBodies { open, .. } = self.bodies.unwrap();
+                    if let Some(v) = self.beyond(idx) {
+                        // the band's continuation, or (NaN) the far solid beyond it
+                        return !v.is_nan();
+                    }
+                    let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
+                    let mut r = idx;
+                    r[a] = m.clamp(0, n[a] - 1);
+                    if (0..3).all(|b| r[b] >= 0 && r[b] < n[b]) {
+                        let id = self.g.c(r[0] as usize, r[1] as usize, r[2] as usize);
+                        if open[id] <= 0.0 {
+                            return false;
+                        }
+                    }
+                    m.clamp(0, n[a] - 1) as usize
+                }
+                _ => {
+                    let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
+                    m.clamp(0, n[a] - 1) as usize
+                }
+            };
+        }
+        defined[self.g.c(q[0], q[1], q[2])]
+    }
+
+    /// Whether an out-of-range cell is one of the wetting band's cells continued
+    /// beyond a wall side (`WettingBand::outside`, not the far solid).
+    fn in_continued_band(&self, idx: [isize; 3]) -> bool {
+        let n = [self.g.nx as isize, self.g.ny as isize, self.g.nz as isize];
+        // every side it lies beyond is a plain wall (no contact angle of its own)
+        let walls = (0..3).all(|a| {
+            let side = 2 * a + usize::from(idx[a] >= n[a]);
+            (idx[a] >= 0 && idx[a] < n[a])
+                || (matches!(self.bc[side], Bc::Wall { .. }) && self.cot[side] == 0.0)
+        });
+        walls && self.beyond(idx).is_some_and(|v| !v.is_nan())
+    }
+
+    /// The band's continuation at an out-of-range cell in a body (NaN: far solid);
+    /// None where no body's band continues there.
+    fn beyond(&self, idx: [isize; 3]) -> Option<f64> {
+        let b = self.bodies?;
+        let i = crate::bodies::wetting_band::beyond_index(&self.g, idx)?;
+        b.outside.get(i).copied().filter(|v| !v.is_infinite())
     }
 
     /// Ghost fraction k cells beyond a wall with contact angle theta (Afkhami &
@@ -206,6 +311,10 @@ impl<'a> Fractions<'a> {
                     };
                     return self.contact_ghost(idx, a, k, row, self.cot[side]);
                 }
+                // beyond a wall in a body: the band's ghost liquid continued
+                Bc::Wall { .. } if self.in_continued_band(idx) => {
+                    return self.beyond(idx).unwrap_or(0.0);
+                }
                 // mirror about the boundary, clamped for very small grids
                 _ => {
                     let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
@@ -285,6 +394,16 @@ fn height_curvature(
             };
             let l1 = (0..=MAX_HALF as isize).find(|&t| at(t) >= 1.0 - PURE)?;
             let l2 = (0..=MAX_HALF as isize).find(|&t| at(-t) <= PURE)?;
+            // a column through wholly solid cells beyond the wetting band would sum
+            // fractions that continue nothing (a body's far interior): no heights
+            let cell = |t: isize| {
+                let mut q = base;
+                q[axis] += if liquid_low { -t } else { t };
+                q
+            };
+            if !(-l2..=l1).all(|t| f.is_defined(cell(t))) {
+                return None;
+            }
             let sum: f64 = (-l2..=l1).map(at).sum();
             heights[(o1 + 1) as usize][(o2 + 1) as usize] = sum - l1 as f64;
         }
@@ -337,7 +456,15 @@ pub fn curvature_with_contact(g: &Grid, bc: &[Bc; 6], theta: &[f64; 6], c: &[f64
         has: Vec::new(),
         stats: CurvatureStats::default(),
     };
-    curvature_into(g, bc, theta, c, &mut out, &mut CurvatureScratch::default());
+    curvature_into(
+        g,
+        bc,
+        theta,
+        c,
+        None,
+        &mut out,
+        &mut CurvatureScratch::default(),
+    );
     out
 }
 
@@ -349,6 +476,10 @@ pub(crate) struct CurvatureScratch {
     heights: Vec<f64>,
     /// Cells whose curvature came from heights.
     hf: Vec<bool>,
+    /// Height curvature (per h; NaN: none) of the wetting band's continued cells
+    /// beyond the sides that the fall-back's means reach ([`InBodies::near`]), stored as
+    /// `Vof::outside`.
+    beyond: Vec<f64>,
 }
 
 /// [`curvature_with_contact`] into `out`'s storage (no allocation once it has held
@@ -358,10 +489,11 @@ pub(crate) fn curvature_into(
     bc: &[Bc; 6],
     theta: &[f64; 6],
     c: &[f64],
+    bodies: Option<InBodies<'_>>,
     out_curv: &mut Curvature,
     sc: &mut CurvatureScratch,
 ) {
-    let f = Fractions::with_contact(*g, bc, theta, c);
+    let f = Fractions::with_contact(*g, bc, theta, c).in_bodies(bodies);
     let dim = dims(g);
     let n = g.cells();
     let reset = |v: &mut Vec<f64>| {
@@ -400,23 +532,13 @@ pub(crate) fn curvature_into(
                     continue;
                 }
                 *has = true;
-                let grad = gradient(&f, i, dim);
-                let mut axes_at = [0usize, 1, 2];
-                let axes = &mut axes_at[..dim];
-                axes.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
-                for (rank, &ax) in axes.iter().enumerate() {
-                    if grad[ax] == 0.0 {
-                        continue;
-                    }
-                    if let Some(k) = height_curvature(&f, i, ax, grad, dim) {
-                        *kappa = k / g.h;
-                        *hf = true;
-                        if rank == 0 {
-                            counts.0 += 1;
-                        } else {
-                            counts.1 += 1;
-                        }
-                        break;
+                if let Some((k, rank)) = heights_any_axis(&f, i, dim) {
+                    *kappa = k / g.h;
+                    *hf = true;
+                    if rank == 0 {
+                        counts.0 += 1;
+                    } else {
+                        counts.1 += 1;
                     }
                 }
             }
@@ -427,6 +549,25 @@ pub(crate) fn curvature_into(
     let out = &mut out_curv.kappa;
     out.clear();
     out.extend_from_slice(kappa);
+    // the continued band's curvatures beyond the sides, once (the means below read them
+    // as a grid holding those cells would)
+    if let Some(b) = bodies {
+        let len = crate::bodies::wetting_band::beyond_len(g);
+        if sc.beyond.len() != len {
+            sc.beyond.clear();
+            sc.beyond.resize(len, f64::NAN);
+        }
+        for &q in b.near {
+            let k = (f.in_continued_band(q) && needs_curvature(&f, q, dim))
+                .then(|| heights_any_axis(&f, q, dim))
+                .flatten()
+                .map_or(f64::NAN, |(k, _)| k / g.h);
+            if let Some(i) = crate::bodies::wetting_band::beyond_index(g, q) {
+                sc.beyond[i] = k;
+            }
+        }
+    }
+    let beyond = &sc.beyond;
     let (kappa, hf) = (&*kappa, &*hf);
     let (averaged, smoothed) = out
         .par_chunks_mut(chunk)
@@ -462,6 +603,16 @@ pub(crate) fn curvature_into(
                                     .zip([g.nx, g.ny, g.nz])
                                     .any(|(&x, m)| x < 0 || x >= m as isize)
                                 {
+                                    // beyond a wall side in a body: the band's continued
+                                    // cells count as a grid holding them would count
+                                    // them (the mean must not depend on the margin)
+                                    let k = crate::bodies::wetting_band::beyond_index(g, q)
+                                        .and_then(|i| beyond.get(i))
+                                        .filter(|k| !k.is_nan());
+                                    if let Some(k) = k {
+                                        sum += k;
+                                        cnt += 1;
+                                    }
                                     continue;
                                 }
                                 let qi = g.c(q[0] as usize, q[1] as usize, q[2] as usize);
@@ -493,6 +644,19 @@ pub(crate) fn curvature_into(
         averaged,
         smoothed,
     };
+}
+
+/// Height-function curvature (per h) at cell i along the axis of the largest
+/// gradient, or the next ones if its columns fail, with the rank of the axis used.
+fn heights_any_axis(f: &Fractions, i: [isize; 3], dim: usize) -> Option<(f64, usize)> {
+    let grad = gradient(f, i, dim);
+    let mut axes_at = [0usize, 1, 2];
+    let axes = &mut axes_at[..dim];
+    axes.sort_by(|&a, &b| grad[b].abs().total_cmp(&grad[a].abs()));
+    axes.iter()
+        .enumerate()
+        .filter(|&(_, &ax)| grad[ax] != 0.0)
+        .find_map(|(rank, &ax)| height_curvature(f, i, ax, grad, dim).map(|k| (k, rank)))
 }
 
 /// -div(grad c~ / |grad c~|) of the (1-2-1)-smoothed fraction c~, per h.

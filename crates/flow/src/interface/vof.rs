@@ -35,6 +35,13 @@ pub struct Vof {
     /// solid part (a ghost that sets the contact angle, [`crate::interface::wetting`]), as a
     /// fraction of the whole cell; left out of [`Vof::volume`]. Empty without bodies.
     pub solid_part: Vec<f64>,
+    /// The band's ghost liquid in the cells beyond the domain's sides that lie in a
+    /// body (`WettingBand::outside`), refreshed with the band; read by the height
+    /// functions on wall sides. Empty without bodies.
+    /// Stored over the grid grown by `wetting_band::GHOST_DEPTH` cells
+    /// (`wetting_band::beyond_index`): NaN far solid, infinite where no body's band
+    /// continues (the sides' own ghosts apply); empty until the first refresh.
+    pub(crate) outside: Vec<f64>,
     pub(crate) steps: usize,
     /// Liquid volume that has entered through the domain's sides since the start
     /// \[m^3 in 3-D, m^2 in 2-D\] (negative: left): with it the liquid volume balances,
@@ -63,6 +70,7 @@ impl Vof {
             c,
             contact_angle: [std::f64::consts::FRAC_PI_2; 6],
             solid_part: Vec::new(),
+            outside: Vec::new(),
             steps: 0,
             boundary_inflow: 0.0,
             scratch: Default::default(),

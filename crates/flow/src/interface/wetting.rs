@@ -52,7 +52,7 @@
 //! round-off.
 
 use crate::bodies::cut_cells::Embedded;
-use crate::bodies::wetting_band::{centre, dot, unit};
+use crate::bodies::wetting_band::{beyond_index, beyond_len, centre, dot, unit};
 use crate::grid::Grid;
 use crate::interface::vof::Vof;
 use rayon::prelude::*;
@@ -90,6 +90,9 @@ pub(crate) struct WettingScratch {
     /// dilation's intermediate.
     near_contact: Vec<bool>,
     dilated: Vec<bool>,
+    /// Per cell of the band's continuation beyond the sides: its new value, None where
+    /// it keeps its last.
+    outside: Vec<Option<(usize, f64)>>,
 }
 
 /// `out[q]`: whether `mark` holds at a cell within `r` cells of q along every axis (z only
@@ -171,6 +174,7 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         open_part,
         near_contact,
         dilated,
+        outside,
     } = sc;
     let (rz, side) = (if two_d { 0 } else { RADIUS }, 2 * RADIUS + 1);
     if offsets.len() != (side * side * (2 * rz + 1)) as usize {
@@ -180,6 +184,23 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
     c0.clear();
     c0.extend_from_slice(&vof.c);
     let c0 = &*c0;
+    if vof.outside.is_empty() && !(band.outside.is_empty() && band.outside_far.is_empty()) {
+        // the first refresh: the band's continuation beyond the sides starts as the
+        // start's fractions mirrored there (a flat start's own values), as a grid
+        // holding those cells would start them; the far solid means nothing
+        let mut beyond = vec![f64::INFINITY; beyond_len(grid)];
+        for &(q, _, _) in &band.outside {
+            if let Some(i) = beyond_index(grid, q) {
+                beyond[i] = vof.at(c0, q);
+            }
+        }
+        for &q in &band.outside_far {
+            if let Some(i) = beyond_index(grid, q) {
+                beyond[i] = f64::NAN;
+            }
+        }
+        vof.outside = beyond;
+    }
     // (vof.c equals c0 until the updates at the end)
     let fluid_part = |id: usize| -> Option<f64> {
         let cs = e.fractions.cell[id];
@@ -275,7 +296,7 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
                 xm[a] -= 2.0 * phi.abs() * cot * t[a];
             }
         }
-        Some((1.0 - cs) * interpolate(grid, vof, c0, xm))
+        Some((1.0 - cs) * interpolate_band(grid, vof, c0, &band.defined, xm)?)
     };
     updates.clear();
     updates.resize(band.cells.len(), None);
@@ -368,6 +389,48 @@ pub(crate) fn refresh_with(grid: &Grid, e: &Embedded, vof: &mut Vof, sc: &mut We
         (sm, nb, dv)
     };
     band.merge.par_iter().map(move_of).collect_into_vec(moves);
+    // the band continued beyond the domain's sides (wholly solid cells, read by the
+    // height functions on wall sides): the same shifted mirror, from the start's
+    // fractions; the contact's tangent from the nearest near-wall cell in the grid
+    // (none within RADIUS unless the grid cell nearest to it has one: clamping brings
+    // it closer to every cell of the grid)
+    let outside_of = |&(q, b, lev): &([isize; 3], usize, f64)| -> Option<(usize, f64)> {
+        let mut xx = [0.0; 3];
+        for a in 0..d {
+            xx[a] = grid.origin[a] + (q[a] as f64 + 0.5) * h;
+        }
+        let ns = unit(e.bodies[b].shape.gradient(xx, two_d, h))?;
+        let mut xm = xx;
+        for a in 0..d {
+            xm[a] -= 2.0 * lev * ns[a];
+        }
+        let nearest_in = index([0, 1, 2].map(|a| q[a].clamp(0, n[a] - 1)))?;
+        let contact = if near_contact[nearest_in] {
+            offsets.iter().find_map(|o| {
+                let c = index([q[0] + o[0], q[1] + o[1], q[2] + o[2]])?;
+                tangents[c]
+            })
+        } else {
+            None
+        };
+        if let Some((t, bi)) = contact {
+            let cot = theta[bi].cos() / theta[bi].sin();
+            for a in 0..d {
+                xm[a] -= 2.0 * lev.abs() * cot * t[a];
+            }
+        }
+        Some((
+            beyond_index(grid, q)?,
+            interpolate_band(grid, vof, c0, &band.defined, xm)?,
+        ))
+    };
+    band.outside
+        .par_iter()
+        .map(outside_of)
+        .collect_into_vec(outside);
+    for &(i, v) in outside.iter().flatten() {
+        vof.outside[i] = v;
+    }
     for &(id, part) in updates.iter().flatten() {
         vof.c[id] += part - vof.solid_part[id];
         vof.solid_part[id] = part;
@@ -488,6 +551,46 @@ fn interpolate(grid: &Grid, vof: &Vof, c: &[f64], x: [f64; 3]) -> f64 {
         }
     }
     v.clamp(0.0, 1.0)
+}
+
+/// [`interpolate`] for the band's ghost liquid: the corners whose fraction means
+/// nothing (wholly solid cells beyond any body's band, in the grid or beyond its
+/// sides, [`crate::bodies::wetting_band::WettingBand::defined`]) are left out and the
+/// weights of the others renormalised; cells beyond a side in a body read the band's
+/// continuation (`Vof::outside`), so that the value does not depend on how much solid
+/// the grid holds. None: no corner means anything (the solid part is kept).
+fn interpolate_band(
+    grid: &Grid,
+    vof: &Vof,
+    c: &[f64],
+    defined: &[bool],
+    x: [f64; 3],
+) -> Option<f64> {
+    let d = if grid.is_2d() { 2 } else { 3 };
+    let (i0, w) = stencil(grid, x, d);
+    let n = [grid.nx as isize, grid.ny as isize, grid.nz as isize];
+    let (mut v, mut wsum) = (0.0, 0.0);
+    for m in 0..(1usize << d) {
+        let (q, wt) = corner(i0, w, m, d, None);
+        if wt == 0.0 {
+            continue;
+        }
+        let value = if (0..3).all(|a| q[a] >= 0 && q[a] < n[a]) {
+            let id = grid.c(q[0] as usize, q[1] as usize, q[2] as usize);
+            defined[id].then(|| c[id])
+        } else {
+            match beyond_index(grid, q).and_then(|i| vof.outside.get(i)) {
+                Some(o) if o.is_finite() => Some(*o),
+                Some(o) if o.is_nan() => None,
+                _ => Some(vof.at(c, q)),
+            }
+        };
+        if let Some(value) = value {
+            v += wt * value;
+            wsum += wt;
+        }
+    }
+    (wsum > 1e-9).then(|| (v / wsum).clamp(0.0, 1.0))
 }
 
 /// The multilinear stencil of x \[m\] over the axes below `dims`: its lower corner cell

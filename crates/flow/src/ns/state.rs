@@ -3,7 +3,8 @@
 //! with the same bits as the one that saved it (checkpoints of long runs).
 //!
 //! Saved: time, velocity, pressure (the next solve's starting guess), liquid fraction
-//! with its ghost liquid (and the ghost's share of each cut cell) and the VOF's sweep
+//! with its ghost liquid (and the ghost's share of each cut cell, and the band's
+//! continuation beyond the sides) and the VOF's sweep
 //! order, the domain sides (their velocities
 //! may change during a run), the body force, the bodies' velocities and the Galerkin
 //! lag, the implicit viscous solve's warm starts. Rebuilt on restore: the face
@@ -28,6 +29,11 @@ pub struct FlowState {
     pub c: Option<Vec<f64>>,
     /// The ghost liquid's share of each cell next to a body (two-phase runs).
     pub solid_part: Vec<f64>,
+    /// The ghost liquid of the wetting band continued beyond the domain's sides (its
+    /// storage over the grid grown by a few cells: NaN far solid, infinite where no band
+    /// continues). A field added in session 22 (`capsim`'s checkpoint version 4).
+    #[serde(default)]
+    pub solid_beyond: Vec<f64>,
     /// VOF steps taken (sets the order of the directional sweeps).
     pub vof_steps: usize,
     /// Liquid volume in through the sides so far (see `Vof::boundary_inflow`).
@@ -62,6 +68,10 @@ impl Solver {
                 .two_phase
                 .as_ref()
                 .map_or(Vec::new(), |tp| tp.vof.solid_part.clone()),
+            solid_beyond: self
+                .two_phase
+                .as_ref()
+                .map_or(Vec::new(), |tp| tp.vof.outside.clone()),
             vof_steps: self.two_phase.as_ref().map_or(0, |tp| tp.vof.steps),
             vof_inflow: self
                 .two_phase
@@ -108,6 +118,7 @@ impl Solver {
             {
                 tp.vof.c.clone_from(c);
                 tp.vof.solid_part.clone_from(&st.solid_part);
+                tp.vof.outside.clone_from(&st.solid_beyond);
                 tp.vof.steps = st.vof_steps;
                 tp.vof.boundary_inflow = st.vof_inflow;
                 tp.vof.bc = st.bc;

@@ -374,6 +374,15 @@ impl Solver {
                 &self.bc,
                 &tp.vof.contact_angle,
                 &mat.c,
+                self.embedded
+                    .as_ref()
+                    .filter(|e| !e.wetting.defined.is_empty())
+                    .map(|e| tension::InBodies {
+                        defined: &e.wetting.defined,
+                        outside: &tp.vof.outside,
+                        open: &e.fractions.cell,
+                        near: &e.wetting.outside_near,
+                    }),
                 &mut mat.kappa,
                 curvature,
             );
