@@ -147,13 +147,16 @@ impl<'a> Fractions<'a> {
         self
     }
 
-    /// Whether the fraction at a possibly out-of-range cell means something: a cell
-    /// beyond a side takes the answer of the cell `at` mirrors or wraps it to; the
-    /// other ghosts (inflow, pool, contact angle) are defined by their side.
-    fn is_defined(&self, idx: [isize; 3]) -> bool {
-        let Some(InBodies { defined, .. }) = self.bodies else {
-            return true;
-        };
+    /// The in-grid cell that a possibly out-of-range cell reads, axis by axis as the
+    /// sides say (periodic sides wrap, the others mirror, clamped for very small
+    /// grids), or what `ghost` makes of the first side that gives a ghost of its own
+    /// (called with the side, the axis and the out-of-range index; None: mirror).
+    #[inline]
+    fn walk<R>(
+        &self,
+        idx: [isize; 3],
+        mut ghost: impl FnMut(usize, usize, isize) -> Option<R>,
+    ) -> Result<usize, R> {
         let n = [self.g.nx as isize, self.g.ny as isize, self.g.nz as isize];
         let mut q = [0usize; 3];
         for a in 0..3 {
@@ -167,35 +170,47 @@ impl<'a> Fractions<'a> {
                 continue;
             }
             let side = 2 * a + usize::from(x >= n[a]);
-            q[a] = match self.bc[side] {
-                Bc::Periodic => x.rem_euclid(n[a]) as usize,
-                Bc::Inflow { .. } | Bc::Pool { .. } | Bc::ParabolicInflow { .. } => return true,
-                _ if self.cot[side] != 0.0 => return true,
-                Bc::Wall { .. } if self.bodies.is_some() => {
-                    // beyond a wall in a body: the band's continuation, or far solid
-                    let InBodies { open, .. } = self.bodies.unwrap();
-                    if let Some(v) = self.beyond(idx) {
-                        // the band's continuation, or (NaN) the far solid beyond it
-                        return !v.is_nan();
-                    }
-                    let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
-                    let mut r = idx;
-                    r[a] = m.clamp(0, n[a] - 1);
-                    if (0..3).all(|b| r[b] >= 0 && r[b] < n[b]) {
-                        let id = self.g.c(r[0] as usize, r[1] as usize, r[2] as usize);
-                        if open[id] <= 0.0 {
-                            return false;
-                        }
-                    }
-                    m.clamp(0, n[a] - 1) as usize
-                }
-                _ => {
-                    let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
-                    m.clamp(0, n[a] - 1) as usize
-                }
-            };
+            if matches!(self.bc[side], Bc::Periodic) {
+                q[a] = x.rem_euclid(n[a]) as usize;
+                continue;
+            }
+            if let Some(r) = ghost(side, a, x) {
+                return Err(r);
+            }
+            q[a] = mirrored(x, n[a]) as usize;
         }
-        defined[self.g.c(q[0], q[1], q[2])]
+        Ok(self.g.c(q[0], q[1], q[2]))
+    }
+
+    /// Whether the fraction at a possibly out-of-range cell means something: a cell
+    /// beyond a side takes the answer of the cell `at` mirrors or wraps it to; the
+    /// other ghosts (inflow, pool, contact angle) are defined by their side.
+    fn is_defined(&self, idx: [isize; 3]) -> bool {
+        let Some(InBodies { defined, open, .. }) = self.bodies else {
+            return true;
+        };
+        let n = [self.g.nx as isize, self.g.ny as isize, self.g.nz as isize];
+        let own = self.walk(idx, |side, a, x| match self.bc[side] {
+            Bc::Inflow { .. } | Bc::Pool { .. } | Bc::ParabolicInflow { .. } => Some(true),
+            _ if self.cot[side] != 0.0 => Some(true),
+            // beyond a wall in a body: the band's continuation, or (NaN) the far
+            // solid beyond it; elsewhere the mirror, unless it is wholly solid
+            Bc::Wall { .. } => {
+                if let Some(v) = self.beyond(idx) {
+                    return Some(!v.is_nan());
+                }
+                let mut r = idx;
+                r[a] = mirrored(x, n[a]);
+                let solid = (0..3).all(|b| r[b] >= 0 && r[b] < n[b])
+                    && open[self.g.c(r[0] as usize, r[1] as usize, r[2] as usize)] <= 0.0;
+                solid.then_some(false)
+            }
+            _ => None,
+        });
+        match own {
+            Ok(id) => defined[id],
+            Err(d) => d,
+        }
     }
 
     /// Whether an out-of-range cell is one of the wetting band's cells continued
@@ -281,49 +296,38 @@ impl<'a> Fractions<'a> {
     #[inline]
     pub(crate) fn at(&self, idx: [isize; 3]) -> f64 {
         let n = [self.g.nx as isize, self.g.ny as isize, self.g.nz as isize];
-        let mut q = [0usize; 3];
-        for a in 0..3 {
-            let x = idx[a];
-            if x >= 0 && x < n[a] {
-                q[a] = x as usize;
-                continue;
+        let own = self.walk(idx, |side, a, x| match self.bc[side] {
+            Bc::Inflow { fraction, .. } => Some(fraction),
+            Bc::Pool { surface, .. } => {
+                // the ghost cell's liquid part under a flat surface
+                let j = if a == 1 { x } else { idx[1].clamp(0, n[1] - 1) };
+                let y0 = self.g.origin[1] + j as f64 * self.g.h;
+                Some(((surface - y0) / self.g.h).clamp(0.0, 1.0))
             }
-            if n[a] == 1 {
-                q[a] = 0;
-                continue;
+            Bc::ParabolicInflow { .. } => Some(1.0),
+            _ if self.cot[side] != 0.0 => {
+                let (k, row) = if x < 0 {
+                    (-x, 0)
+                } else {
+                    (x - n[a] + 1, n[a] - 1)
+                };
+                Some(self.contact_ghost(idx, a, k, row, self.cot[side]))
             }
-            let side = 2 * a + usize::from(x >= n[a]);
-            q[a] = match self.bc[side] {
-                Bc::Periodic => x.rem_euclid(n[a]) as usize,
-                Bc::Inflow { fraction, .. } => return fraction,
-                Bc::Pool { surface, .. } => {
-                    // the ghost cell's liquid part under a flat surface
-                    let j = if a == 1 { x } else { idx[1].clamp(0, n[1] - 1) };
-                    let y0 = self.g.origin[1] + j as f64 * self.g.h;
-                    return ((surface - y0) / self.g.h).clamp(0.0, 1.0);
-                }
-                Bc::ParabolicInflow { .. } => return 1.0,
-                _ if self.cot[side] != 0.0 => {
-                    let (k, row) = if x < 0 {
-                        (-x, 0)
-                    } else {
-                        (x - n[a] + 1, n[a] - 1)
-                    };
-                    return self.contact_ghost(idx, a, k, row, self.cot[side]);
-                }
-                // beyond a wall in a body: the band's ghost liquid continued
-                Bc::Wall { .. } if self.in_continued_band(idx) => {
-                    return self.beyond(idx).unwrap_or(0.0);
-                }
-                // mirror about the boundary, clamped for very small grids
-                _ => {
-                    let m = if x < 0 { -1 - x } else { 2 * n[a] - 1 - x };
-                    m.clamp(0, n[a] - 1) as usize
-                }
-            };
+            // beyond a wall in a body: the band's ghost liquid continued
+            Bc::Wall { .. } if self.in_continued_band(idx) => Some(self.beyond(idx).unwrap_or(0.0)),
+            _ => None,
+        });
+        match own {
+            Ok(id) => self.c[id],
+            Err(v) => v,
         }
-        self.c[self.g.c(q[0], q[1], q[2])]
     }
+}
+
+/// Index x beyond a side of n cells mirrored about that side, clamped into [0, n).
+fn mirrored(x: isize, n: isize) -> isize {
+    let m = if x < 0 { -1 - x } else { 2 * n - 1 - x };
+    m.clamp(0, n - 1)
 }
 
 fn dims(g: &Grid) -> usize {
