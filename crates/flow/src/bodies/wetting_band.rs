@@ -25,7 +25,7 @@ pub struct WettingBand {
     /// or lies in the band (whose solid parts the refresh keeps at the contact angle).
     /// Wholly solid cells deeper in a body hold whatever fraction they started with;
     /// the height functions must not read them
-    /// ([`crate::interface::tension::Fractions`]).
+    /// ([`crate::interface::fractions::Fractions`]).
     pub(crate) defined: Vec<bool>,
     /// Cells beyond the domain's sides (up to [`GHOST_DEPTH`] deep along each axis,
     /// edges and corners included) whose centre lies inside a body within [`BAND`]
