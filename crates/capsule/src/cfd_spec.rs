@@ -59,13 +59,12 @@ pub struct CfdSpec {
 
 impl CfdSpec {
     /// Cells of the half domain (z >= 0) around a lumen of radius `lumen` \[m\]: the
-    /// lumen with at least one cell of solid around it, each count a multiple of 4 (as
-    /// `coupling::Layout` builds it, for the multigrid).
+    /// lumen with one cell of solid around it, the length a multiple of 4 cells (as
+    /// `coupling::Layout` builds it; the pressure multigrid pads the other axes itself).
     pub fn cells(&self, lumen: f64) -> f64 {
-        let four = |x: f64| (x / 4.0).ceil() * 4.0;
         let nx = 4.0 * (self.length / self.cell / 4.0).round().max(1.0);
-        let ny = four((2.0 * lumen / self.cell).ceil() + 2.0);
-        let nz = four((lumen / self.cell).ceil() + 1.0);
+        let ny = (2.0 * lumen / self.cell).ceil() + 2.0;
+        let nz = (lumen / self.cell).ceil() + 1.0;
         nx * ny * nz
     }
 

@@ -119,14 +119,16 @@ impl Layout {
     /// The grid that holds the lumen with at least one cell of solid around it.
     pub fn new(p: &TubeProblem, s: &CfdSettings) -> Self {
         let h = s.cell;
-        // Cell counts are multiples of 4 so that the pressure multigrid can halve every
-        // axis at least twice (80 x 14 x 7 cells could not be coarsened at all; the
-        // extra cells lie in the solid around the lumen, or lengthen the domain by
-        // less than two cells).
+        // The length is a multiple of 4 cells so that the pressure multigrid can halve
+        // it at least twice (its ends are not Neumann sides, so the multigrid cannot
+        // pad it; this lengthens the domain by less than two cells).
         let nx = (((s.length / h) / 4.0).round().max(1.0) as usize) * 4;
-        // at least one cell of solid below, above and beside the lumen
-        let ny = ((2.0 * p.lumen_radius / h).ceil() as usize + 2).next_multiple_of(4);
-        let nz = ((p.lumen_radius / h).ceil() as usize + 1).next_multiple_of(4);
+        // One cell of solid below, above and beside the lumen, and no more: across
+        // (Neumann sides: walls, the symmetry plane) the pressure multigrid pads its
+        // own operator to multiples of 4 (`Multigrid::padded`), so the other passes of
+        // a step do not carry extra solid cells.
+        let ny = (2.0 * p.lumen_radius / h).ceil() as usize + 2;
+        let nz = (p.lumen_radius / h).ceil() as usize + 1;
         let grid = Grid::new_3d(nx, ny, nz, h);
         Self::on(p, s, grid, 0.5 * ny as f64 * h)
     }
@@ -237,6 +239,10 @@ impl Layout {
         let b = SolverBuilder::new(self.grid, bc, p.liquid)
             .control(StepControl {
                 implicit_viscosity: true,
+                // relative residual 1e-8, not the default 1e-10: the coupled figures keep
+                // their printed digits and the solve saves iterations (performance.md,
+                // sessions 20 and 23)
+                poisson_tol: 1e-8,
                 ..Default::default()
             })
             .gravity([0.0, -p.gravity, 0.0])
@@ -283,14 +289,14 @@ mod tests {
         let p = problem(5.5e-3);
         let s = settings(0.06);
         let l = Layout::new(&p, &s);
-        assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (32, 16, 8));
-        // 24 mm of lumen in 16 cells of 2 mm: two cells of solid below it
-        assert!((l.bottom_y - 4e-3).abs() < 1e-15);
-        assert!((l.capsule_centre[1] - (4e-3 + 1e-3 + 5.5e-3)).abs() < 1e-15);
+        assert_eq!((l.grid.nx, l.grid.ny, l.grid.nz), (32, 14, 7));
+        // 24 mm of lumen in 14 cells of 2 mm: one cell of solid below it
+        assert!((l.bottom_y - 2e-3).abs() < 1e-15);
+        assert!((l.capsule_centre[1] - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-15);
         // the liquid column equals the depth
         let c = l.liquid_fraction();
         let col: f64 = (0..l.grid.ny).map(|j| c[l.grid.c(0, j, 0)]).sum::<f64>() * s.cell;
-        assert!((col - (4e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
+        assert!((col - (2e-3 + 1e-3 + 5.5e-3)).abs() < 1e-12, "{col}");
         assert!(Layout::new(&problem(0.03), &s).surface_y.is_none());
     }
 

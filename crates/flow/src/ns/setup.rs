@@ -331,7 +331,7 @@ impl Solver {
         open: &FaceFields,
         rho: &FaceFields,
     ) -> Multigrid {
-        Multigrid::new(Self::fine_level(g, bc, open, rho))
+        Multigrid::padded(Self::fine_level(g, bc, open, rho))
     }
 
     /// The projection's operator on the grid: face coefficients open / rho.

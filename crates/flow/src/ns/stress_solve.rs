@@ -224,8 +224,11 @@ impl Solver {
         let matrix = &*matrix;
         // A(q) = rho_f q - dt div tau(q) on the unknown faces, 0 elsewhere
         let op = |q: &[f64], out: &mut [f64]| matrix.product(rho_flat, dt, q, out);
+        // 1e-9 of the right-hand side's scale (1e-11 before session 23): the
+        // implicit-viscosity figures keep their printed digits and the solve saves
+        // iterations (performance.md, sessions 20 and 23)
         let params = krylov::Params {
-            tol: 1e-11,
+            tol: 1e-9,
             max_iter: 2000,
         };
         // Warm start: the correction is dt times the viscous acceleration, which

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-/// Cells per parallel task. Small enough that the capsule's 2 mm grid (10 240 cells)
+/// Cells per parallel task. Small enough that the capsule's 2 mm grid (7 840 cells)
 /// splits into several tasks per loop, large enough that rayon's scheduling stays a
 /// small part of a task (measured in docs/performance.md, session 16). Only the speed
 /// depends on it: every loop that uses it writes each element from one task, and the

@@ -30,6 +30,7 @@
 
 pub mod galerkin;
 pub mod level;
+mod padding;
 pub mod transfer;
 
 pub use crate::grid::bc::Side;
@@ -38,6 +39,7 @@ use crate::solve::krylov::{self, LinearOperator, Preconditioner, SharedWorkspace
 use crate::solve::par::sum;
 use galerkin::Stencil;
 pub use level::Level;
+use padding::Padding;
 use rayon::prelude::*;
 use transfer::{near_weights, near_weights_into};
 
@@ -89,6 +91,26 @@ pub struct Multigrid {
     workspace: SharedWorkspace,
     /// Each level's V-cycle vectors, kept between cycles.
     scratch: CycleScratch,
+    /// Whether Neumann-bounded axes are padded with closed cells (see
+    /// [`Multigrid::padded`]).
+    pad_axes: bool,
+    /// Where the real fine level sits in `levels[0]` when it was padded.
+    padding: Option<Padding>,
+    /// The real fine level while `pad_axes` (the storage [`Multigrid::rebuild`]'s
+    /// `set_fine` writes into), and the padded solve's two vectors.
+    real: Level,
+    pad_vectors: PadVectors,
+}
+
+/// The padded solve's solution and right-hand side, kept between solves; a clone
+/// starts empty.
+#[derive(Debug, Default)]
+struct PadVectors(std::sync::Mutex<[Vec<f64>; 2]>);
+
+impl Clone for PadVectors {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
 }
 
 /// The vectors one level's V-cycle needs (its residual, the coarse right-hand side
@@ -145,6 +167,23 @@ impl Preconditioner for Multigrid {
 impl Multigrid {
     /// Builds the hierarchy from the finest level.
     pub fn new(fine: Level) -> Self {
+        Self::build(fine, false)
+    }
+
+    /// [`Multigrid::new`] with every axis that has a Neumann side padded, beyond it,
+    /// with closed cells to a multiple of 4 cells, so that the hierarchy can halve it
+    /// twice (an axis of 13 or 26 cells otherwise stops the coarsening early). The
+    /// real cells' equations are unchanged (nothing couples across a Neumann side);
+    /// [`Multigrid::solve`] takes and returns the real cells' vectors, while `levels`
+    /// (and [`Multigrid::vcycle`]) are the padded ones. [`Multigrid::rebuild`] and
+    /// [`Multigrid::replace_fine`] pad their new fine level the same way.
+    pub fn padded(fine: Level) -> Self {
+        Self::build(fine, true)
+    }
+
+    fn build(fine: Level, pad_axes: bool) -> Self {
+        let padding = pad_axes.then(|| Padding::plan(&fine)).flatten();
+        let fine = Padding::apply(padding.as_ref(), fine);
         let (singular, inactive) = Self::null_space(&fine);
         let mut levels = vec![fine];
         while let Some(c) = levels.last().unwrap().coarsen() {
@@ -165,6 +204,10 @@ impl Multigrid {
             inactive,
             galerkin: Vec::new(),
             workspace: SharedWorkspace::default(),
+            pad_axes,
+            padding,
+            real: Level::empty(),
+            pad_vectors: PadVectors::default(),
         }
     }
 
@@ -213,6 +256,11 @@ impl Multigrid {
     /// or the boundary sides differ, or when the coarse levels are not Galerkin ones
     /// (rediscretised levels are cheap to rebuild).
     pub fn replace_fine(&mut self, fine: Level) -> bool {
+        let padding = self.pad_axes.then(|| Padding::plan(&fine)).flatten();
+        if padding != self.padding {
+            return false;
+        }
+        let fine = Padding::apply(padding.as_ref(), fine);
         let old = &self.levels[0];
         if !self.is_galerkin() || fine.n != old.n || fine.sides != old.sides {
             return false;
@@ -247,8 +295,20 @@ impl Multigrid {
     /// [`Multigrid::new`] gives (rediscretised levels, two sweeps, operator-dependent
     /// prolongation, non-symmetric cycle), in the storage of the old one, so that the
     /// two-phase step, which rebuilds it at every stage, allocates nothing here.
+    ///
+    /// With padded axes ([`Multigrid::padded`]) `set_fine` is given the real fine
+    /// level's storage and must set all of it (`n`, `h`, `sides`, `beta`, `diag`).
     pub fn rebuild(&mut self, set_fine: impl FnOnce(&mut Level)) {
-        set_fine(&mut self.levels[0]);
+        if self.pad_axes {
+            set_fine(&mut self.real);
+            self.padding = Padding::plan(&self.real);
+            match &self.padding {
+                Some(p) => p.pad_into(&self.real, &mut self.levels[0]),
+                None => std::mem::swap(&mut self.real, &mut self.levels[0]),
+            }
+        } else {
+            set_fine(&mut self.levels[0]);
+        }
         self.levels[0].refresh_diagonal();
         self.singular = Self::null_space_into(&self.levels[0], &mut self.inactive);
         let mut l = 0;
@@ -399,7 +459,17 @@ impl Multigrid {
         let op = FineOperator(self);
         stats.history.clear();
         stats.iterations = 0;
-        stats.iterations = krylov::fcg(&op, self, x, b, params, &mut ws, &mut stats.history)?;
+        let Some(pad) = &self.padding else {
+            stats.iterations = krylov::fcg(&op, self, x, b, params, &mut ws, &mut stats.history)?;
+            return Ok(());
+        };
+        let mut vectors = self.pad_vectors.0.lock().unwrap_or_else(|e| e.into_inner());
+        let [xp, bp] = &mut *vectors;
+        pad.scatter(x, xp);
+        pad.scatter(b, bp);
+        let solved = krylov::fcg(&op, self, xp, bp, params, &mut ws, &mut stats.history);
+        pad.gather(xp, x);
+        stats.iterations = solved?;
         Ok(())
     }
 }

@@ -407,3 +407,48 @@ fn boundary_cells_sum_the_neighbours_that_neighbour_finds() {
         }
     }
 }
+
+/// Padding the Neumann-bounded axes with closed cells ([`Multigrid::padded`]) changes
+/// the hierarchy, not the problem: on 22 x 13 x 11 cells (no axis a multiple of 4; x
+/// padded beyond its Neumann high side, y beyond its Neumann low side, z beyond its
+/// high side), with a density jump and a Helmholtz term, the padded solve gives the
+/// unpadded one's solution to the solver's tolerance, with more levels and fewer
+/// iterations, and leaves the caller's vectors at the real size.
+#[test]
+fn padded_axes_solve_the_same_problem_with_a_deeper_hierarchy() {
+    let (n, h) = ([22, 13, 11], 0.1);
+    let sides = [
+        Side::Dirichlet,
+        Side::Neumann,
+        Side::Neumann,
+        Side::Dirichlet,
+        Side::Neumann,
+        Side::Neumann,
+    ];
+    let beta = |x: [f64; 3]| if x[1] + 0.3 * x[0] < 0.8 { 1.0 } else { 1e-3 };
+    let lev = Level::from_coefficient(n, h, &beta, sides);
+    let diag = noise(lev.cells(), 5).iter().map(|v| v + 0.5).collect();
+    let lev = Level::new(n, h, lev.beta.clone(), diag, sides);
+    let plain = Multigrid::new(lev.clone());
+    let padded = Multigrid::padded(lev);
+    assert_eq!(padded.levels[0].n, [24, 16, 12]);
+    // the closed cells are empty rows (no face of theirs couples, not even the real
+    // boundary faces the padding turned inward), so the real cells' rows are the same
+    let empty = padded.levels[0].d.iter().filter(|d| **d <= 0.0).count();
+    assert_eq!(empty, 24 * 16 * 12 - 22 * 13 * 11);
+    assert!(padded.levels.len() > plain.levels.len());
+    let b = noise(n.iter().product(), 11);
+    let solve = |mg: &Multigrid| {
+        let mut x = vec![0.0; b.len()];
+        let s = mg.solve(&mut x, &b, 1e-12, 200).unwrap();
+        (x, s.iterations)
+    };
+    let ((x0, it0), (x1, it1)) = (solve(&plain), solve(&padded));
+    assert!(it1 < it0, "padded {it1} iterations, plain {it0}");
+    let scale = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = x0
+        .iter()
+        .zip(&x1)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(err <= 1e-9 * scale, "{err:e} of {scale:e}");
+}
