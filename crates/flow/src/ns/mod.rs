@@ -96,9 +96,12 @@ impl Default for StepControl {
 /// Why a step failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FlowError {
-    /// The pressure solve failed.
-    #[error(transparent)]
+    /// The pressure solve (projection or added-mass) failed.
+    #[error("pressure solve: {0}")]
     Poisson(#[from] NotConverged),
+    /// The implicit viscous solve failed.
+    #[error("implicit viscous solve: {0}")]
+    Viscous(NotConverged),
     /// The velocity stopped being finite.
     #[error("flow diverged at t = {t:.6e}: non-finite velocity")]
     Diverged {

@@ -250,6 +250,27 @@ mod tests {
     use crate::ns::Fluid;
 
     #[test]
+    fn a_failed_solve_says_which_one() {
+        // a user reading "did not converge" must learn whether the pressure or the
+        // implicit viscous solve failed, and with what residual
+        let nc = crate::solve::krylov::NotConverged {
+            residual: 2.5,
+            iterations: 3,
+            tolerance: 1e-8,
+        };
+        let p = FlowError::Poisson(nc.clone()).to_string();
+        let v = FlowError::Viscous(nc).to_string();
+        assert!(
+            p.starts_with("pressure solve: ") && p.contains("2.500e0"),
+            "{p}"
+        );
+        assert!(
+            v.starts_with("implicit viscous solve: ") && v.contains("3 iterations"),
+            "{v}"
+        );
+    }
+
+    #[test]
     fn explicit_viscous_limit_sees_the_z_faces() {
         // Liquid everywhere but two gas cells stacked along z: the stiffest face of the
         // stress operator is the z face between them (gas density, liquid in its edge

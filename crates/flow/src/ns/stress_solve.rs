@@ -254,10 +254,11 @@ impl Solver {
         let mut ws = self.krylov.get();
         let it = if self.embedded.is_some() {
             // Shortley-Weller rows make the operator non-symmetric: BiCGSTAB.
-            krylov::bicgstab(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)?
+            krylov::bicgstab(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)
         } else {
-            krylov::cg(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)?
-        };
+            krylov::cg(&op, &Jacobi(inv_d), r, x, bnorm, params, &mut ws)
+        }
+        .map_err(FlowError::Viscous)?;
         if warm_start {
             x.par_iter_mut()
                 .zip(x0.par_iter())

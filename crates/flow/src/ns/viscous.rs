@@ -193,13 +193,15 @@ impl Solver {
                 tol: 1e-11,
                 max_iter: 2000,
             };
-            krylov::bicgstab(&op, &Jacobi(&inv_d), &mut r, &mut x, bnorm, params, &mut ws)?;
+            krylov::bicgstab(&op, &Jacobi(&inv_d), &mut r, &mut x, bnorm, params, &mut ws)
+                .map_err(FlowError::Viscous)?;
         } else {
             let params = krylov::Params {
                 tol: 1e-11,
                 max_iter: 1000,
             };
-            krylov::cg(&op, &Jacobi(&inv_d), &mut r, &mut x, bnorm, params, &mut ws)?;
+            krylov::cg(&op, &Jacobi(&inv_d), &mut r, &mut x, bnorm, params, &mut ws)
+                .map_err(FlowError::Viscous)?;
         }
         let mut u = flat(w);
         for i in 0..u.len() {
