@@ -1,83 +1,73 @@
-//! The coupled CFD's tube in 2-D cross-section on its own grid (one cell of solid round
-//! the lumen, as `coupling::Layout` builds it; the half section, the baseline's liquid
-//! under air, 90 degrees, implicit viscosity), a still pool filled to DEPTH below the
-//! axis: reports how far the liquid fraction leaves [0, 1] over the run (it should not,
-//! beyond round-off). `cargo run --release -p flow --example cut_cell_bounds CELL DEPTH
-//! T_END` (SI units), e.g. `2e-3 1.2e-3 0.0031` (docs/STATUS.md, session 23).
-use flow::bodies::shapes::Shape;
-use flow::bodies::Body;
-use flow::grid::bc::Bc;
-use flow::grid::Grid;
-use flow::ns::{Fluid, Solver};
+//! The coupled CFD's tube in 2-D cross-section on its own grid
+//! ([`flow::cases::tube_meniscus::TubeSection::coupled`]: one cell of solid round the
+//! lumen; the half section, the baseline's liquid under air, 90 degrees, implicit
+//! viscosity), a still pool filled to DEPTH below the axis: reports how far the liquid in
+//! the cells' open parts leaves [0, their volume] over the run, as a fraction of a cell
+//! (it should not, beyond round-off), and where. `cargo run --release -p flow --example
+//! cut_cell_bounds CELL DEPTH T_END` (SI units), e.g. `2e-3 1.2e-3 0.0031`
+//! (docs/STATUS.md, session 23).
+use flow::cases::tube_meniscus::TubeSection;
+use flow::ns::Solver;
+
+/// The largest excess of an open part's liquid over [0, its volume] and its cell.
+fn worst(s: &Solver) -> (f64, usize) {
+    let tp = s.two_phase.as_ref().expect("two phases");
+    let open = &s.embedded.as_ref().expect("the tube").fractions.cell;
+    let mut out = (0.0f64, 0);
+    for (i, c) in tp.vof.c.iter().enumerate() {
+        let liquid = c - tp.vof.solid_part.get(i).copied().unwrap_or(0.0);
+        let over = (-liquid).max(liquid - open[i]);
+        if over > out.0 {
+            out = (over, i);
+        }
+    }
+    out
+}
+
 fn main() {
     let a: Vec<f64> = std::env::args()
         .skip(1)
-        .map(|s| s.parse().unwrap())
+        .filter_map(|s| s.parse().ok())
         .collect();
-    let (h, depth, t_end) = (a[0], a[1], a[2]);
-    let r = 12e-3;
-    let liquid = Fluid {
-        rho: 1060.0,
-        mu: 0.3,
+    let [h, depth, t_end] = a[..] else {
+        eprintln!("usage: cut_cell_bounds CELL DEPTH T_END (m, m, s; e.g. 2e-3 1.2e-3 0.0031)");
+        std::process::exit(2);
     };
-    let air = Fluid {
-        rho: 1.25,
-        mu: 1.8e-5,
+    let mut sec = match TubeSection::coupled(h, depth) {
+        Ok(sec) => sec,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
     };
-    let nx = (r / h).ceil() as usize + 1; // z of the coupled grid: symmetry at 0
-    let ny = (2.0 * r / h).ceil() as usize + 2;
-    let cy = 0.5 * ny as f64 * h;
-    let grid = Grid::new_2d(nx, ny, h);
-    let wall = Bc::Wall { velocity: [0.0; 3] };
-    let bc = [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic];
-    let mut s = Solver::new(grid, bc, liquid);
-    s.set_two_phase(vec![0.0; grid.cells()], liquid, air);
-    s.set_surface_tension(0.07275);
-    s.body = [0.0, -9.81, 0.0];
-    s.control.implicit_viscosity = true;
-    s.set_embedded(
-        vec![Body {
-            shape: Shape::Tube {
-                centre: [0.0, cy, 0.0],
-                axis: 2,
-                radius: r,
-            },
-            velocity: [0.0; 3],
-        }],
-        5,
+    let s = &mut sec.solver;
+    let grid = s.grid;
+    println!(
+        "grid {} x {}, h {h:e} m, surface {depth:e} m below the axis; at the start {:.3e} out of bounds",
+        grid.nx,
+        grid.ny,
+        worst(s).0
     );
-    s.fill_below(cy - depth);
-    {
-        let c = &s.two_phase.as_ref().unwrap().vof.c;
-        let (lo, hi) = c
-            .iter()
-            .fold((0.0f64, 0.0f64), |(l, u), v| (l.min(*v), u.max(v - 1.0)));
-        println!("at the start: min c {lo:.3e}, max c - 1 {hi:.3e}");
-    }
-    let mut steps = 0;
-    let mut worst = (0.0f64, 0.0f64);
+    let (mut steps, mut most) = (0, (0.0f64, 0));
     while s.t < t_end * (1.0 - 1e-12) {
         let dt = s.stable_dt().min(t_end - s.t);
         if let Err(e) = s.step(dt) {
-            println!("failed: {e}");
+            println!("failed at t = {:.5} s: {e}", s.t);
             break;
         }
         steps += 1;
-        let c = &s.two_phase.as_ref().unwrap().vof.c;
-        let (lo, hi) = c
-            .iter()
-            .fold((0.0f64, 0.0f64), |(l, u), v| (l.min(*v), u.max(v - 1.0)));
-        worst = (worst.0.min(lo), worst.1.max(hi));
-    }
-    let c = &s.two_phase.as_ref().unwrap().vof.c;
-    let mut bad: Vec<(usize, usize, f64)> = Vec::new();
-    for j in 0..ny {
-        for i in 0..nx {
-            let v = c[grid.c(i, j, 0)];
-            if !(-1e-9..=1.0 + 1e-9).contains(&v) {
-                bad.push((i, j, v));
-            }
+        let now = worst(s);
+        if now.0 > most.0 {
+            most = now;
         }
     }
-    println!("h {h:e} depth {depth:e} grid {nx} x {ny} steps {steps} t {:.4}: min c {:.3e}, max c - 1 {:.3e} over the run; max|u| {:.3e}; out of [0,1] now {:?}", s.t, worst.0, worst.1, s.max_face_speed(), &bad[..bad.len().min(6)]);
+    let (i, j) = (most.1 % grid.nx, most.1 / grid.nx);
+    println!(
+        "{steps} steps to t = {:.4} s: largest excess over the run {:.3e} of a cell (at cell \
+         i = {i}, j = {j}, open {:.4}); max|u| at the end {:.3e} m/s",
+        s.t,
+        most.0,
+        s.embedded.as_ref().expect("the tube").fractions.cell[most.1],
+        s.max_face_speed()
+    );
 }

@@ -174,6 +174,16 @@ const FLUIDS: (Fluid, Fluid) = (
     },
 );
 
+/// How many cells [`TubeSection`]'s grid holds round the lumen.
+enum Rows {
+    /// Two or more of solid below and above, both counts rounded up to multiples of 4.
+    Padded,
+    /// This many rows of solid below, two above.
+    Below(usize),
+    /// One cell of solid round the lumen, no rounding (`coupling::Layout`'s section).
+    Coupled,
+}
+
 /// [`tube_meniscus`]'s solver at its flat start, with what measures its level.
 pub struct TubeSection {
     /// The solver: the half section, the tube an embedded body (body 0).
@@ -190,16 +200,30 @@ impl TubeSection {
     /// The set-up on cells of `cell` \[m\] (module documentation): the lumen with two
     /// or more cells of solid below and above it, the rows a multiple of 4.
     pub fn new(cell: f64) -> Result<Self, FlowError> {
-        Self::build(cell, None)
+        Self::build(cell, Rows::Padded, TUBE.1)
     }
 
     /// [`TubeSection::new`] with `below` rows of solid under the lumen and two above
     /// it: how much of the tube's solid the grid holds must not change the flow.
     pub fn with_solid_below(cell: f64, below: usize) -> Result<Self, FlowError> {
-        Self::build(cell, Some(below))
+        Self::build(cell, Rows::Below(below), TUBE.1)
     }
 
-    fn build(cell: f64, below: Option<usize>) -> Result<Self, FlowError> {
+    /// The coupled CFD's cross-section: the grid `coupling::Layout` builds across the
+    /// tube (one cell of solid round the lumen, no rounding of the counts), the pool's
+    /// surface `depth` \[m\] below the axis.
+    pub fn coupled(cell: f64, depth: f64) -> Result<Self, FlowError> {
+        if depth.is_nan() || depth.abs() >= TUBE.0 {
+            return Err(FlowError::Invalid {
+                what: "tube section's surface depth below the axis [m]",
+                value: depth,
+                allowed: "inside the lumen, |depth| < 0.012",
+            });
+        }
+        Self::build(cell, Rows::Coupled, depth)
+    }
+
+    fn build(cell: f64, rows: Rows, depth: f64) -> Result<Self, FlowError> {
         if !(cell > 0.0 && cell <= 2e-3) {
             return Err(FlowError::Invalid {
                 what: "tube meniscus cell size [m]",
@@ -207,17 +231,22 @@ impl TubeSection {
                 allowed: "in (0, 2e-3]",
             });
         }
-        let (r, depth, sigma, g0) = TUBE;
+        let (r, _, sigma, g0) = TUBE;
         let (liquid, air) = FLUIDS;
         let h = cell;
-        let nx = ((r / h).ceil() as usize + 1).next_multiple_of(4);
+        let across = (r / h).ceil() as usize + 1;
         let inner = (2.0 * r / h).ceil() as usize;
-        let (ny, cy) = match below {
-            None => {
+        let (nx, ny, cy) = match rows {
+            Rows::Padded => {
                 let ny = (inner + 2).next_multiple_of(4);
-                (ny, 0.5 * ny as f64 * h)
+                (across.next_multiple_of(4), ny, 0.5 * ny as f64 * h)
             }
-            Some(b) => (inner + b + 2, (b as f64 + 0.5 * inner as f64) * h),
+            Rows::Below(b) => (
+                across.next_multiple_of(4),
+                inner + b + 2,
+                (b as f64 + 0.5 * inner as f64) * h,
+            ),
+            Rows::Coupled => (across, inner + 2, 0.5 * (inner + 2) as f64 * h),
         };
         let grid = Grid::new_2d(nx, ny, h);
         let level = cy - depth;
