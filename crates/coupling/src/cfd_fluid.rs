@@ -300,7 +300,9 @@ impl CfdFluid {
         self.solver.body = [-m.a, -self.problem.gravity, 0.0];
         let mut t = t0;
         while t < t1 - 1e-12 * t1.max(1.0) {
-            let dt = self.solver.stable_dt().min(t1 - t);
+            // equal sub-steps: a short remainder after a stable step would disturb
+            // the pressure (`Solver::step_within`)
+            let dt = self.solver.step_within(t1 - t);
             if !(dt > 0.0 && dt.is_finite()) {
                 return Err(FluidError {
                     t,

@@ -263,3 +263,40 @@ fn the_towed_capsules_liquid_volume_balances_with_the_pool_ends() {
         v.boundary_inflow
     );
 }
+
+/// Session 24's finding: on 1.5 mm cells the flow's stable step (the capillary limit,
+/// 1.979 ms) is just under the 2 ms coupling interval, and sub-steps of "the stable step,
+/// then what is left" alternated 1.979 ms with 0.021 ms. A tiny step's pressure carries
+/// the stiff implicit viscous relaxation of faces just off the capsule's caps (a rate of
+/// ~1 / (20 us)), the next full step's predictor applied it over 100 times as long, and
+/// the pressure by the caps grew threefold per interval (7.6 kPa after 10 ms). Sub-steps
+/// of equal length keep a capsule at rest quiet: its largest surface pressure stays
+/// the hydrostatic one (94 Pa; 80 % coverage, the baseline's liquid).
+#[test]
+fn a_capsule_at_rest_stays_quiet_when_the_coupling_interval_just_exceeds_the_flow_step() {
+    let p = problem(0.8 * 11e-3, 0.3);
+    let mut s = settings(1.5e-3, 2e-3, 0.16);
+    s.coupling_interval = 2e-3;
+    s.added_mass_every = 10;
+    let mut f = CfdFluid::new(p, s).unwrap();
+    assert!(f.stable_dt() < s.coupling_interval && f.stable_dt() > 0.9 * s.coupling_interval);
+    let at_rest = f.surface_pressure(0.0, 0.0).unwrap().max;
+    let mut most = at_rest;
+    for n in 0..10 {
+        let (t0, t1) = (n as f64 * 2e-3, (n + 1) as f64 * 2e-3);
+        f.advance(&ShellMotion {
+            t0,
+            t1,
+            x: 0.0,
+            u: 0.0,
+            a: 0.0,
+        })
+        .unwrap();
+        most = most.max(f.surface_pressure(0.0, 0.0).unwrap().max);
+    }
+    eprintln!("largest surface pressure {most:.1} Pa, {at_rest:.1} Pa at rest");
+    assert!(
+        most < 1.2 * at_rest,
+        "{most} Pa against {at_rest} Pa at rest"
+    );
+}

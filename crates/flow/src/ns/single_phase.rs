@@ -202,6 +202,22 @@ impl Solver {
         });
     }
 
+    /// The next step when `rest` \[s\] of an interval is left: `rest` split into
+    /// equal steps no longer than [`Solver::stable_dt`], rather than stable steps and a
+    /// short remainder. The projection is incremental (the predictor carries the last
+    /// step's pressure), and a step far shorter than the one before makes a pressure
+    /// that holds the stiff implicit viscous relaxation of faces just off a wall (a rate
+    /// far above 1 / dt), which the next, long step then applies over its whole length:
+    /// stable steps of 1.979 ms alternating with 0.021 ms remainders made the pressure
+    /// by a capsule's caps grow threefold per pair (docs/STATUS.md, session 24). Zero
+    /// when nothing is left; `rest` itself when the flow sets no limit.
+    pub fn step_within(&self, rest: f64) -> f64 {
+        if rest.is_nan() || rest <= 0.0 {
+            return 0.0;
+        }
+        rest / (rest / self.stable_dt()).ceil().max(1.0)
+    }
+
     /// Stable time step for the current velocity.
     pub fn stable_dt(&self) -> f64 {
         let umax = self.max_face_speed().max(1e-300);
@@ -268,6 +284,36 @@ mod tests {
             v.starts_with("implicit viscous solve: ") && v.contains("3 iterations"),
             "{v}"
         );
+    }
+
+    #[test]
+    fn an_interval_is_split_into_equal_steps_no_longer_than_the_stable_one() {
+        // at rest with surface tension the stable step is the capillary limit
+        let g = Grid::new_2d(8, 8, 1.5e-3);
+        let wall = Bc::Wall { velocity: [0.0; 3] };
+        let (liquid, gas) = (
+            Fluid {
+                rho: 1060.0,
+                mu: 0.3,
+            },
+            Fluid {
+                rho: 1.25,
+                mu: 1.8e-5,
+            },
+        );
+        let mut s = Solver::new(g, [wall; 6], liquid);
+        s.set_two_phase(vec![1.0; g.cells()], liquid, gas);
+        s.set_surface_tension(0.07275);
+        s.control.implicit_viscosity = true;
+        let stable = s.stable_dt();
+        assert!((stable - 1.979e-3).abs() < 1e-6, "{stable}");
+        // 2 ms: two steps of 1 ms, not 1.979 ms and a 21 us remainder
+        assert_eq!(s.step_within(2e-3), 1e-3);
+        // an interval within the limit is one step; nothing left, no step
+        assert_eq!(s.step_within(1.5e-3), 1.5e-3);
+        assert_eq!(s.step_within(0.0), 0.0);
+        assert_eq!(s.step_within(f64::NAN), 0.0);
+        assert!((s.step_within(3.0 * stable) - stable).abs() < 1e-18);
     }
 
     #[test]
