@@ -15,11 +15,13 @@ fn resident_bytes() -> Option<f64> {
     Some(pages * 4096.0)
 }
 
-/// Flow steps a run needs at least: every coupling interval, or the flow's stable
-/// step at rest where that is shorter (it shrinks when the flow moves).
+/// Flow steps a run needs at least: each coupling interval split into equal steps no
+/// longer than the flow's stable step at rest (`flow::Solver::step_within`; the step
+/// shrinks when the flow moves).
 pub fn step_estimate(case: &Case, stable_dt: f64) -> f64 {
-    let dt = case.fluid.cfd.coupling_interval.min(stable_dt);
-    ((case.time.settle + case.time.actuation) / dt).ceil()
+    let ci = case.fluid.cfd.coupling_interval;
+    let couplings = ((case.time.settle + case.time.actuation) / ci).ceil();
+    couplings * (ci / stable_dt).ceil().max(1.0)
 }
 
 /// The report of `capsim check` for a CFD case.
@@ -89,4 +91,17 @@ pub fn describe(case: &Case) -> Result<String> {
         if threads == 1 { "" } else { "s" }
     )?;
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_step_estimate_counts_the_sub_steps_of_every_interval() {
+        let case = capsule::case::Case::default();
+        let ci = case.fluid.cfd.coupling_interval;
+        let couplings = ((case.time.settle + case.time.actuation) / ci).ceil();
+        // a stable step just under the interval: two sub-steps per interval
+        assert_eq!(super::step_estimate(&case, 0.99 * ci), 2.0 * couplings);
+        assert_eq!(super::step_estimate(&case, 3.0 * ci), couplings);
+    }
 }
