@@ -377,6 +377,9 @@ impl Solver {
 
     /// Advances one step of size dt (SSP-RK2, both stages projected). Called from
     /// outside rayon's pool it runs on a pool thread ([`crate::solve::par::on_workers`]).
+    /// Consecutive steps should be of similar length: to reach a given time, take
+    /// [`Solver::step_within`]'s equal steps rather than stable steps and a short
+    /// remainder (the projection is incremental; see there).
     pub fn step(&mut self, dt: f64) -> Result<(), FlowError> {
         crate::solve::par::on_workers(|| self.step_on_workers(dt))
     }
