@@ -232,7 +232,7 @@ pub(super) fn multigrid_section(s: &mut Report, quick: bool) -> Result<()> {
         s,
         "\nGalerkin cycle, dense sphere: iterations {} from the coarsest to the finest grid ({}); the smallest \
          mean cut per V-cycle is {worst:.1} (target 10: {}). The rediscretised cycles need more iterations as the \
-         grid is refined (their coarse levels misplace the density jump, see `docs/STATUS.md`); the Galerkin \
+         grid is refined (their coarse levels misplace the density jump, see `docs/status-history.md`); the Galerkin \
          cycle costs more per V-cycle and needs a setup (the solve and setup columns above, and the throughput \
          section), so it pays where the density ratio is large and the operator changes rarely.\n",
         best.iter().map(|b| b.0.to_string()).collect::<Vec<_>>().join(" / "),

@@ -528,7 +528,7 @@ pub(super) fn sloshing_section(s: &mut Report, figs: &Path, quick: bool) -> Resu
          The step's mass fluxes carry the liquid of the geometric advection's slabs and the body force's \
          potential is read at the interface (`flow::interface::gravity`): without them a light face next to the \
          surface gained liquid mass the advection never brings and felt the liquid's weight half a cell off, \
-         and the air above the waves was dragged (see docs/STATUS.md, session 11).\n\n\
+         and the air above the waves was dragged (see docs/status-history.md, session 11).\n\n\
          | cells (h) | t_end | steps | peak wall elevation | theory | error | theory's steepness max_n k_n abs(eta_n) | liquid peak speed | far-air speed | its excess over theory | where: t, x from the left wall / height above the still level | interface cells | max KE | work | energy change | volume drift | wall s |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );

@@ -233,7 +233,7 @@ impl TwoPhase {
 /// arithmetic mean carried liquid-like viscosity into thin gas layers next to the
 /// interface: Hysing's test case 2 rose too slowly (y_c(3) 1.107 instead of 1.121 at
 /// 40 cells per unit), and the parasitic currents of a drop at viscosity ratio 3e4
-/// decayed more slowly (experiments in docs/STATUS.md). Equal viscosities give
+/// decayed more slowly (experiments in docs/status-history.md). Equal viscosities give
 /// themselves exactly; a zero one gives zero.
 #[inline]
 pub fn edge_viscosity(m: [f64; 4]) -> f64 {
