@@ -11,8 +11,10 @@ REDUCED_ROOT`). Each case's JSON (`cases/*.json`) gives its axes and results; th
 time of a CFD case is the time between its JSON and the one written before it (the
 sweep runs one case at a time with --jobs 1; the first case's start is the folder's
 creation, read from the `cases/` folder's oldest entry less its own run, so the first
-row's time is left blank). With env JOBS=N > 1 (the sweep ran with --jobs N, N cases
-overlapping) the interval says nothing about a case, and the column is left out.
+row's time is left blank). A case JSON with `wall_seconds` (sweeps since session 24) gives
+the case's own elapsed time instead, which is what the column then shows, with --jobs N
+as well (N cases sharing the cores: each ran beside N - 1 others). Without it, with env
+JOBS=N > 1 the interval says nothing about a case, and the column is left out.
 """
 import json
 import os
@@ -41,12 +43,12 @@ def cases(root, scen):
         path = os.path.join(d, name)
         j = json.load(open(path))
         key = tuple(j["case"][s][k] for s, k in AXES[scen])
-        out.append((os.path.getmtime(path), key, j["summary"]))
+        out.append((os.path.getmtime(path), key, j["summary"], j.get("wall_seconds")))
     out.sort()
     rows = {}
     prev = None
-    for t, key, s in out:
-        rows[key] = (s, None if prev is None else t - prev)
+    for t, key, s, own in out:
+        rows[key] = (s, own if own is not None else (None if prev is None else t - prev), own is not None)
         prev = t
     return rows
 
@@ -54,13 +56,13 @@ def cases(root, scen):
 def main():
     cfd_root, red_root = sys.argv[1], sys.argv[2]
     jobs = int(os.environ.get("JOBS", "1"))
-    timed = jobs == 1
     for scen in ["scenario1", "scenario2", "scenario3"]:
         try:
             cfd = cases(cfd_root, scen)
         except FileNotFoundError:
             print(f"{scen}: no CFD sweep\n")
             continue
+        timed = jobs == 1 or all(own for _, _, own in cfd.values())
         red = cases(red_root, scen)
         names = [k for _, k in AXES[scen]]
         print(f"{scen} ({len(cfd)} cases on the CFD):\n")
@@ -71,7 +73,7 @@ def main():
             label = ", ".join(LABEL[n](v) for n, v in zip(names, key))
             r = red[key][0]
             if key in cfd:
-                c, wall = cfd[key]
+                c, wall, _ = cfd[key]
                 regime = c["regime"].split(":")[0]
                 time = (" " + ("" if wall is None else f"{wall:.0f} s") + " |") if timed else ""
                 print(f"| {label} | {1e3 * c['displacement']:.3f} | {1e3 * r['displacement']:.3f} | "

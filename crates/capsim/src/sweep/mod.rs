@@ -323,7 +323,10 @@ pub fn run_sweep(
                     series: vec![],
                 },
                 Ok(case) => {
+                    let started = std::time::Instant::now();
                     let r = std::panic::catch_unwind(|| run_case(&case, &mut |_| {}));
+                    // the case's own elapsed time (with --jobs N, N cases share the cores)
+                    let wall = started.elapsed().as_secs_f64();
                     match r {
                         Ok(Ok(f)) => {
                             // each finished case at once: a killed (CFD) sweep keeps them
@@ -332,6 +335,7 @@ pub fn run_sweep(
                                 "summary": f.summary,
                                 "case": case,
                                 "units": "SI (m, kg, s, N, Pa, J)",
+                                "wall_seconds": wall,
                             });
                             let file = out
                                 .join(&sf.name)

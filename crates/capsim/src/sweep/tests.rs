@@ -77,6 +77,14 @@ fn one_failing_case_does_not_stop_the_others() {
     // the finished case is on disk by itself (index per axis), the failed one not
     assert!(out.join("t/cases/case_0.json").exists());
     assert!(!out.join("t/cases/case_1.json").exists());
+    // with the case's own run time (the 45-case CFD study's tables report it)
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("t/cases/case_0.json")).unwrap())
+            .unwrap();
+    assert!(
+        json["wall_seconds"].as_f64().is_some_and(|w| w > 0.0),
+        "{json}"
+    );
     let e = pts[1].result.as_ref().unwrap_err();
     assert!(e.contains("drive.duty"), "{e}");
     let table = std::fs::read_to_string(out.join("t/table.csv")).unwrap();
