@@ -19,12 +19,13 @@ fn main() {
     let t = std::time::Instant::now();
     match sessile_drop_embedded(theta, theta0, wall, n, t_end) {
         Ok(r) => println!(
-            "theta={theta} from {theta0} wall={wall:?} cells/R0={:.1} height {:+.2}% apparent angle {:.2} u_max={:.1e} drift={:.1e} steps={} wall-clock={:.1}s",
+            "theta={theta} from {theta0} wall={wall:?} cells/R0={:.1} height {:+.2}% apparent angle {:.2} u_max={:.1e} drift={:.1e} open-part excess={:.1e} steps={} wall-clock={:.1}s",
             r.cells_per_radius,
             100.0 * r.height_error,
             r.apparent_angle,
             r.u_max,
             r.volume_drift,
+            r.open_part_excess,
             r.steps,
             t.elapsed().as_secs_f64()
         ),

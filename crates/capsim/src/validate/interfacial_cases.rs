@@ -81,8 +81,10 @@ pub(super) fn embedded_contact_angle_section(s: &mut Report, quick: bool) -> Res
          pinned next to a no-slip wall, and the two ends bracket it. Reference: the equilibrium circular arc \
          of the run's liquid area meeting the wall at theta (on the disc: centres d apart with \
          d^2 = R^2 + r^2 - 2 R r cos(theta), area pi r^2 - lens); measured: the liquid thickness over the axis \
-         column, turned into the angle whose arc has that thickness.\n\n\
-         | wall | theta [deg] | cells per R0 | t | apparent angle, from below | from above | mean - theta | largest thickness error | max abs(u) | volume drift |\n|---|---|---|---|---|---|---|---|---|---|"
+         column, turned into the angle whose arc has that thickness. Also shown: how far the liquid of a cut \
+         cell's open part left [0, its open volume] over the runs (as a fraction of a cell; \
+         `Solver::open_part_excess`), which a transport that respects the open parts keeps at round-off.\n\n\
+         | wall | theta [deg] | cells per R0 | t | apparent angle, from below | from above | mean - theta | largest thickness error | max abs(u) | volume drift | open-part excess |\n|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let runs: &[(EmbeddedWall, f64, usize, f64)] = if quick {
         &[(EmbeddedWall::Flat, 120.0, 32, 1.0)]
@@ -117,14 +119,15 @@ pub(super) fn embedded_contact_angle_section(s: &mut Report, quick: bool) -> Res
         };
         let _ = writeln!(
             s,
-            "| {name} | {theta} | {:.1} | {t} | {:.2} | {:.2} | {:+.2} | {:+.2} % | {:.1e} | {:.1e} |",
+            "| {name} | {theta} | {:.1} | {t} | {:.2} | {:.2} | {:+.2} | {:+.2} % | {:.1e} | {:.1e} | {:.1e} |",
             lo.cells_per_radius,
             lo.apparent_angle,
             hi.apparent_angle,
             0.5 * (lo.apparent_angle + hi.apparent_angle) - theta,
             100.0 * thick,
             lo.u_max.max(hi.u_max),
-            drift
+            drift,
+            lo.open_part_excess.max(hi.open_part_excess)
         );
         worst = worst.max(drift);
     }

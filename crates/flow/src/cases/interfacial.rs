@@ -275,6 +275,10 @@ pub struct EmbeddedSessileDrop {
     pub u_max: f64,
     /// Relative change of the liquid volume.
     pub volume_drift: f64,
+    /// The largest [`Solver::open_part_excess`] over the run: how far a cut cell's open
+    /// part held more liquid than it has room for, or less than none, as a fraction of
+    /// a cell.
+    pub open_part_excess: f64,
     /// Steps taken.
     pub steps: usize,
 }
@@ -437,10 +441,12 @@ pub fn sessile_drop_embedded(
     let mut steps = 0;
     // (set_embedded has split the cut cells' fractions into fluid and solid parts)
     let vol0 = s.two_phase.as_ref().map_or(0.0, |t| t.vof.volume());
+    let mut excess: f64 = 0.0;
     while s.t < t_end * (1.0 - 1e-12) {
         let dt = s.stable_dt().min(t_end - s.t);
         s.step(dt)?;
         steps += 1;
+        excess = excess.max(s.open_part_excess().0);
     }
     let tp = s.two_phase.as_ref().expect("two-phase");
     let vol = tp.vof.volume();
@@ -464,6 +470,7 @@ pub fn sessile_drop_embedded(
         apparent_angle: apparent.to_degrees(),
         u_max,
         volume_drift: (vol - vol0) / vol0,
+        open_part_excess: excess,
         steps,
     })
 }

@@ -652,6 +652,47 @@ mod tests {
     }
 
     #[test]
+    fn the_open_part_excess_reads_a_cut_cells_liquid_beyond_its_open_volume() {
+        let g = crate::grid::Grid::new_2d(8, 8, 0.125);
+        let wall = crate::grid::bc::Bc::Wall { velocity: [0.0; 3] };
+        let fluid = crate::ns::Fluid { rho: 1.0, mu: 0.1 };
+        let mut s = crate::ns::Solver::new(g, [wall; 6], fluid);
+        // a floor 0.3 cells into row 2, under liquid up to 0.6
+        s.set_two_phase(
+            crate::interface::vof::Vof::fill(&g, 4, &|x| x[1] < 0.6),
+            fluid,
+            fluid,
+        );
+        s.set_embedded(
+            vec![Body {
+                shape: Shape::Box {
+                    lo: [-1.0, -1.0, -1.0],
+                    hi: [2.0, 0.2875, 1.0],
+                },
+                velocity: [0.0; 3],
+            }],
+            3,
+        );
+        assert!(s.open_part_excess().0 < 1e-12, "{:?}", s.open_part_excess());
+        let id = g.c(3, 2, 0);
+        let open = s.embedded.as_ref().unwrap().fractions.cell[id];
+        assert!((open - 0.7).abs() < 1e-9, "{open}");
+        let tp = s.two_phase.as_mut().unwrap();
+        let liquid = tp.vof.c[id] - tp.vof.solid_part[id];
+        assert!(
+            (liquid - open).abs() < 1e-12,
+            "a full open part: {liquid} of {open}"
+        );
+        tp.vof.c[id] += 0.1;
+        let (over, at) = s.open_part_excess();
+        assert!((over - 0.1).abs() < 1e-12 && at == id, "{over} at {at}");
+        let tp = s.two_phase.as_mut().unwrap();
+        tp.vof.c[id] -= 0.1 + open + 0.05;
+        let (over, at) = s.open_part_excess();
+        assert!((over - 0.05).abs() < 1e-12 && at == id, "{over} at {at}");
+    }
+
+    #[test]
     fn bad_angles_and_bodies_are_refused() {
         let g = crate::grid::Grid::new_2d(8, 8, 0.125);
         let wall = crate::grid::bc::Bc::Wall { velocity: [0.0; 3] };

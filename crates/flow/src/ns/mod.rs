@@ -356,6 +356,26 @@ impl Solver {
         }
     }
 
+    /// How far the liquid in a cut cell's open part leaves [0, the open part's volume],
+    /// as a fraction of a cell (the largest over the grid), and that cell's index: the
+    /// liquid is the cell's fraction less its solid part's ghost liquid
+    /// ([`crate::interface::vof::Vof::solid_part`]). A transport that respects the open
+    /// parts keeps it at round-off. (0, 0) without two phases or embedded bodies.
+    pub fn open_part_excess(&self) -> (f64, usize) {
+        let (Some(tp), Some(e)) = (&self.two_phase, &self.embedded) else {
+            return (0.0, 0);
+        };
+        let mut out = (0.0f64, 0);
+        for (i, (c, open)) in tp.vof.c.iter().zip(&e.fractions.cell).enumerate() {
+            let liquid = c - tp.vof.solid_part.get(i).copied().unwrap_or(0.0);
+            let over = (-liquid).max(liquid - open);
+            if over > out.0 {
+                out = (over, i);
+            }
+        }
+        out
+    }
+
     /// Largest |u| over every face velocity component.
     pub fn max_face_speed(&self) -> f64 {
         self.vel
