@@ -651,12 +651,17 @@ mod tests {
         assert!(r.volume_drift.abs() < 1e-12, "{r:?}");
     }
 
-    #[test]
-    fn the_open_part_excess_reads_a_cut_cells_liquid_beyond_its_open_volume() {
+    /// A 2-D box of 8 x 8 cells of 0.125 with no-slip walls, one fluid (rho 1, mu 0.1).
+    fn walled_box() -> (crate::grid::Grid, crate::ns::Fluid, crate::ns::Solver) {
         let g = crate::grid::Grid::new_2d(8, 8, 0.125);
         let wall = crate::grid::bc::Bc::Wall { velocity: [0.0; 3] };
         let fluid = crate::ns::Fluid { rho: 1.0, mu: 0.1 };
-        let mut s = crate::ns::Solver::new(g, [wall; 6], fluid);
+        (g, fluid, crate::ns::Solver::new(g, [wall; 6], fluid))
+    }
+
+    #[test]
+    fn the_open_part_excess_reads_a_cut_cells_liquid_beyond_its_open_volume() {
+        let (g, fluid, mut s) = walled_box();
         // a floor 0.3 cells into row 2, under liquid up to 0.6
         s.set_two_phase(
             crate::interface::vof::Vof::fill(&g, 4, &|x| x[1] < 0.6),
@@ -694,10 +699,7 @@ mod tests {
 
     #[test]
     fn bad_angles_and_bodies_are_refused() {
-        let g = crate::grid::Grid::new_2d(8, 8, 0.125);
-        let wall = crate::grid::bc::Bc::Wall { velocity: [0.0; 3] };
-        let fluid = crate::ns::Fluid { rho: 1.0, mu: 0.1 };
-        let mut s = crate::ns::Solver::new(g, [wall; 6], fluid);
+        let (_, _, mut s) = walled_box();
         assert!(s.set_body_contact_angle(0, 60.0).is_err(), "no bodies yet");
         s.set_embedded(
             vec![Body {
