@@ -119,10 +119,11 @@ enum Command {
         quick: bool,
         /// Run one flow case only and write OUT/NAME.md (and its plot) instead of the
         /// report: multigrid, throughput, static-drop, contact-angle, rising-bubble,
-        /// dam-break, embedded-bodies (which includes confined-cylinder),
-        /// confined-cylinder, embedded-contact-angle, coupled (which includes
-        /// capsule-added-mass, eccentric-rod, box-balance and settling-sphere),
-        /// capsule-added-mass, eccentric-rod, box-balance or settling-sphere.
+        /// rising-bubble-2, sloshing, dam-break, embedded-bodies (which includes
+        /// confined-cylinder), confined-cylinder, embedded-contact-angle, tube-meniscus,
+        /// coupled (which includes capsule-added-mass, eccentric-rod, box-balance,
+        /// settling-sphere and towed-capsule), capsule-added-mass, eccentric-rod,
+        /// box-balance, settling-sphere or towed-capsule.
         #[arg(long, value_name = "NAME")]
         only: Option<String>,
     },

@@ -12,6 +12,7 @@ pub mod domain;
 pub mod eccentric_rod;
 pub mod settling;
 pub mod snapshots;
+pub mod towed;
 
 pub use cfd_fluid::{film_drag, CfdFluid, CfdStats};
 pub use domain::{CfdSettings, Layout, TubeProblem};

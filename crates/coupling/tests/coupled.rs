@@ -264,6 +264,29 @@ fn the_towed_capsules_liquid_volume_balances_with_the_pool_ends() {
     );
 }
 
+/// `towed-capsule`'s quick form (issue 13): after a rest, the baseline capsule towed at
+/// 3.5 mm/s through the half-filled water/air tube keeps its liquid volume to 1e-10 of
+/// what the ends exchanged, and the ends did exchange liquid.
+#[test]
+fn the_towed_capsule_keeps_its_liquid_volume_to_1e_10() {
+    let p = problem(5.5e-3, 0.3);
+    let mut s = settings(2e-3, 1e-3, 0.08);
+    s.coupling_interval = 5e-4;
+    s.added_mass_every = 10;
+    let r = coupling::towed::towed_capsule(p, s, 3.5e-3, 0.02, 0.01, |_, _| {}).unwrap();
+    assert!(
+        r.exchanged > 1e-6,
+        "nothing crossed the ends: {:e}",
+        r.exchanged
+    );
+    assert!(
+        r.volume_error <= 1e-10,
+        "volume error {:e} of V0",
+        r.volume_error
+    );
+    assert!(r.towing.overall() > 0.0 && r.at_rest.overall() >= 0.0);
+}
+
 /// Session 24's finding: on 1.5 mm cells the flow's stable step (the capillary limit,
 /// 1.979 ms) is just under the 2 ms coupling interval, and sub-steps of "the stable step,
 /// then what is left" alternated 1.979 ms with 0.021 ms. A tiny step's pressure carries

@@ -1,8 +1,9 @@
 //! Validation sections of the coupled capsule-flow solver (crate `coupling`): a sphere
 //! settling in a closed tube against Haberman & Sayre, the capsule's buoyancy and
 //! added mass in a full tube from the unit-acceleration solve, under grid refinement,
-//! the sub-grid film against the eccentric annulus's closed form, and the capsule's
-//! force against an unsteady box momentum balance.
+//! the sub-grid film against the eccentric annulus's closed form, the capsule's
+//! force against an unsteady box momentum balance, and the towed capsule's volume
+//! and air speeds.
 
 use super::report::{Report, Target};
 use anyhow::Result;
@@ -352,5 +353,102 @@ pub(super) fn coupled_section(s: &mut Report, quick: bool) -> Result<()> {
     capsule_added_mass_section(s, quick)?;
     eccentric_rod_section(s, quick)?;
     box_balance_section(s, quick)?;
-    settling_section(s, quick)
+    settling_section(s, quick)?;
+    towed_capsule_section(s, quick)
+}
+
+/// The capsule towed through the half-filled tube: the liquid volume and the air's
+/// speed under the sliding wall (issue 13's check of the cut cells in the water/air
+/// regime).
+pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
+    const U: f64 = 3.5e-3;
+    let p = TubeProblem::baseline(5.5e-3, 0.3);
+    let _ = writeln!(
+        s,
+        "### `towed-capsule`: the capsule towed through the half-filled tube, water/air\n\n\
+         The baseline's capsule and tube (pool {:.1} mm deep, 1060/1.25 kg/m^3, 0.3 Pa s and 1.8e-5 Pa s, \
+         sigma 72.75 mN/m, half domain 80 mm long, implicit viscosity) in the capsule's frame: the tube \
+         wall slides at -U, the pool enters and leaves the ends at -U, U = {:.1} mm/s, reached over the \
+         first coupling interval of 0.5 ms (`coupling::towed`). The capsule first rests while the menisci \
+         on the tube and the capsule form from the flat start (a real capillary flow, so the air moves \
+         fast then: the rest columns), then tows for 0.06 s. Two checks with no need of a closed form: \
+         the liquid volume changes only by what crosses the ends, so |V - V_0 - inflow| / V_0 is \
+         conservation's error; and a creeping tow (Re ~ 0.3) cannot drive the air, 850 times lighter, much \
+         faster than the wall and the capsule do, so a speed of many U is a numerical current. Target \
+         (issue 13): volume to 1e-10 and the air below 3 U over the tow, at 1 mm cells after 0.1 s of rest; \
+         the quick form judges the volume at 2 mm. Speeds are cell-centred, in open cells; air c < 1e-3, \
+         liquid c > 1 - 1e-3, the interface between.\n\n\
+         | cell [mm] | rest [s] | cells | steps | volume error | exchanged at the ends | air over the tow / U | interface / U | liquid / U | fastest air at rest / U | time |\n|---|---|---|---|---|---|---|---|---|---|---|",
+        1e3 * p.depth,
+        1e3 * U
+    );
+    let runs: &[(f64, f64, f64)] = if quick {
+        &[(2e-3, 0.02, 0.01)]
+    } else {
+        &[
+            (2e-3, 0.0, 0.06),
+            (2e-3, 0.1, 0.06),
+            (1e-3, 0.0, 0.06),
+            (1e-3, 0.1, 0.06),
+        ]
+    };
+    for &(cell, settle, duration) in runs {
+        let settings = CfdSettings {
+            cell,
+            length: 0.08,
+            clearance: 1e-3,
+            coupling_interval: 5e-4,
+            added_mass_every: 10,
+            film: 1e-3,
+        };
+        let t = std::time::Instant::now();
+        let r = coupling::towed::towed_capsule(p, settings, U, settle, duration, |_, _| {})?;
+        let at = |f: coupling::towed::Fastest| {
+            format!("{:.2} (t {:.3} s, cell {:?})", f.speed / U, f.t, f.cell)
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {:.1e} | {:.1e} | {} | {:.2} | {:.2} | {} | {:.0} s |",
+            1e3 * cell,
+            settle,
+            r.cells,
+            r.steps,
+            r.volume_error,
+            r.exchanged,
+            at(r.towing.air),
+            r.towing.interface.speed / U,
+            r.towing.liquid.speed / U,
+            if settle > 0.0 {
+                at(r.at_rest.air)
+            } else {
+                "-".into()
+            },
+            t.elapsed().as_secs_f64()
+        );
+        let judged = cell == 1e-3 && settle > 0.0 || quick;
+        s.check(
+            "towed-capsule",
+            format!(
+                "|V - V_0 - inflow| / V_0, {} mm cells, {settle} s rest",
+                1e3 * cell
+            ),
+            r.volume_error,
+            Target::AtMost(1e-10),
+            judged,
+        );
+        if !quick {
+            s.check(
+                "towed-capsule",
+                format!(
+                    "largest air speed over the tow / U, {} mm cells, {settle} s rest",
+                    1e3 * cell
+                ),
+                r.towing.air.speed / U,
+                Target::AtMost(3.0),
+                judged,
+            );
+        }
+    }
+    let _ = writeln!(s);
+    Ok(())
 }

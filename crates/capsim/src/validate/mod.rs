@@ -24,7 +24,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The flow cases that `capsim validate --only NAME` runs on their own.
-pub const FLOW_CASES: [&str; 17] = [
+pub const FLOW_CASES: [&str; 18] = [
     "multigrid",
     "throughput",
     "static-drop",
@@ -42,6 +42,7 @@ pub const FLOW_CASES: [&str; 17] = [
     "capsule-added-mass",
     "eccentric-rod",
     "box-balance",
+    "towed-capsule",
 ];
 
 /// Runs one flow case and writes `dir/NAME.md` (plots under `dir/validation/`).
@@ -73,6 +74,7 @@ pub fn run_one(dir: &Path, name: &str, quick: bool) -> Result<()> {
         "capsule-added-mass" => capsule_added_mass_section(&mut s, quick)?,
         "eccentric-rod" => eccentric_rod_section(&mut s, quick)?,
         "box-balance" => box_balance_section(&mut s, quick)?,
+        "towed-capsule" => towed_capsule_section(&mut s, quick)?,
         other => bail!(
             "validate --only: unknown case '{other}'; allowed: {}",
             FLOW_CASES.join(", ")
