@@ -425,18 +425,20 @@ pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
             },
             t.elapsed().as_secs_f64()
         );
-        let judged = cell == 1e-3 && settle > 0.0 || quick;
-        s.check(
-            "towed-capsule",
-            format!(
-                "|V - V_0 - inflow| / V_0, {} mm cells, {settle} s rest",
-                1e3 * cell
-            ),
-            r.volume_error,
-            Target::AtMost(1e-10),
-            judged,
-        );
-        if !quick {
+        // the other rows show what the rest and the grid change; they are not judged
+        if quick || (cell == 1e-3 && settle > 0.0) {
+            s.check(
+                "towed-capsule",
+                format!(
+                    "abs(V - V_0 - inflow) / V_0, {} mm cells, {settle} s rest",
+                    1e3 * cell
+                ),
+                r.volume_error,
+                Target::AtMost(1e-10),
+                true,
+            );
+        }
+        if !quick && cell == 1e-3 && settle > 0.0 {
             s.check(
                 "towed-capsule",
                 format!(
@@ -445,7 +447,7 @@ pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
                 ),
                 r.towing.air.speed / U,
                 Target::AtMost(3.0),
-                judged,
+                true,
             );
         }
     }
