@@ -6,8 +6,16 @@ on the same machine (issue 15): Hysing's rising bubble, test case 1, at h = 1/40
 interFoam, capsim, ...), CPU time per run (capsim: the process's user + system time;
 interFoam: its own ExecutionTime, with its field writes and in a second run that writes
 only the end), medians over
-the repeats. Time steps: both at their Courant limit 0.5 and, for the bubble, at the
-capillary limit x 1.0 (interFoam's maxDeltaT); the step counts are printed.
+the repeats. Time steps, the same limits for both codes (the step counts are printed):
+- the bubble: Courant 0.5 and the capillary limit x 1.0 (interFoam's maxDeltaT). capsim
+  runs twice, with its explicit viscosity (whose stability limit is tighter than the
+  capillary one at h = 1/80, so it takes more steps) and with its implicit viscosity
+  (`IMPLICIT=1`: capillary-limited, as interFoam is, whose viscous term is implicit);
+- the dam break: Courant 0.2, capsim's limit there (`flow::cases::dam_break`, which also caps
+  its step at h / (4 sqrt(2 g a))), for
+  interFoam too (maxCo = maxAlphaCo = 0.2, `dambreak.py`'s default). interFoam's Courant
+  number sums a cell's face fluxes, capsim's is the fastest face's, so at the same
+  number interFoam's step is the shorter where the flow is oblique.
 
 Errors: the bubble's c_min, v_max and y_c(3) against TP2D (Hysing et al. 2009, the
 finest-grid values in ../shared/reference/hysing_case1.md); the dam break's front
@@ -33,6 +41,8 @@ import hysing  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(HERE))
 EXAMPLES = os.path.join(ROOT, "target", "release", "examples")
 TP2D = {"c_min": 0.9013, "v_max": 0.2417, "y_c_end": 1.0813}
+# capsim's Courant limit in the dam break (`flow::cases::dam_break`: cfl 0.2)
+COURANT_DAM = 0.2
 
 
 def child_cpu():
@@ -55,12 +65,23 @@ def foam_cpu(d):
     return float(times[-1])
 
 
+def capsim_bubble(out):
+    m = re.search(r"steps=(\d+) c_min=([0-9.]+) at [0-9.]+ v_max=([0-9.]+) at [0-9.]+ "
+                  r"y_c\(end\)=([0-9.]+)", out)
+    return {"steps": int(m.group(1)), "c_min": float(m.group(2)), "v_max": float(m.group(3)),
+            "y_c_end": float(m.group(4))}
+
+
 def bubble(n, repeats, cpu):
-    caps, foams, foams_nowrite = [], [], []
-    cap_out = foam_rows = foam_steps = None
+    """Medians of capsim explicit, capsim implicit, interFoam with writes and without,
+    then the three runs' figures."""
+    caps, caps_imp, foams, foams_nowrite = [], [], [], []
+    cap_out = imp_out = foam_rows = foam_steps = None
     for _ in range(repeats):
         t, cap_out = run_capsim(["bubble", str(n)], cpu)
         caps.append(t)
+        t, imp_out = run_capsim(["bubble", str(n)], cpu, {"IMPLICIT": "1"})
+        caps_imp.append(t)
         d = f"/tmp/capsim-sbs-hysing-{n}"
         hysing.WRITES = 120
         foam_rows, foam_steps = hysing.run(n, d, 1.0, pin=cpu)
@@ -68,14 +89,10 @@ def bubble(n, repeats, cpu):
         hysing.WRITES = 0
         hysing.run(n, d + "-nowrite", 1.0, pin=cpu)
         foams_nowrite.append(foam_cpu(d + "-nowrite"))
-    m = re.search(r"steps=(\d+) c_min=([0-9.]+) at [0-9.]+ v_max=([0-9.]+) at [0-9.]+ "
-                  r"y_c\(end\)=([0-9.]+)", cap_out)
-    cs = {"steps": int(m.group(1)), "c_min": float(m.group(2)), "v_max": float(m.group(3)),
-          "y_c_end": float(m.group(4))}
     fs = hysing.summary(foam_rows)
     fs["steps"] = foam_steps
-    return (statistics.median(caps), statistics.median(foams),
-            statistics.median(foams_nowrite), cs, fs)
+    return (statistics.median(caps), statistics.median(caps_imp), statistics.median(foams),
+            statistics.median(foams_nowrite), capsim_bubble(cap_out), capsim_bubble(imp_out), fs)
 
 
 def front_error(rows):
@@ -107,9 +124,10 @@ def dam(n, repeats, cpu):
         lines = out.split("T,Z\n", 1)[1].split()
         cap_rows = [tuple(map(float, x.split(","))) for x in lines]
         d = f"/tmp/capsim-sbs-dambreak-{n}"
-        foam_rows, steps_f = dambreak.run(n, d, courant=0.5, pin=cpu)
+        foam_rows, steps_f = dambreak.run(n, d, courant=COURANT_DAM, pin=cpu)
         foams.append(foam_cpu(d))
-        _, steps_nw = dambreak.run(n, d + "-nowrite", courant=0.5, pin=cpu, writes=False)
+        _, steps_nw = dambreak.run(n, d + "-nowrite", courant=COURANT_DAM, pin=cpu,
+                                   writes=False)
         foams_nowrite.append(foam_cpu(d + "-nowrite"))
     between = max(abs(interp(cap_rows, t) / z - 1.0) for t, z in foam_rows if t > 0)
     return (statistics.median(caps), statistics.median(foams),
@@ -128,12 +146,14 @@ def main():
           f"capsim / interFoam (no writes) | capsim errors | interFoam errors |")
     print("|---|---|---|---|---|---|")
     for n in (40, 80):
-        c, f, fn, cs, fs = bubble(n, repeats, cpu)
+        c, ci, f, fn, cs, ci_s, fs = bubble(n, repeats, cpu)
         err = lambda s: ", ".join(f"{k} {pct(s[k], TP2D[k])}" for k in ("c_min", "v_max", "y_c_end"))
-        print(f"| Hysing 1, h = 1/{n} | {c:.2f} ({cs['steps']}) | {f:.2f} / {fn:.2f} ({fs['steps']}) | "
-              f"{c / fn:.2f} | {err(cs)} | {err(fs)} |", flush=True)
+        for name, cpu_s, figs in (("explicit", c, cs), ("implicit", ci, ci_s)):
+            print(f"| Hysing 1, h = 1/{n}, capsim {name} viscosity | {cpu_s:.2f} ({figs['steps']}) | "
+                  f"{f:.2f} / {fn:.2f} ({fs['steps']}) | {cpu_s / fn:.2f} | {err(figs)} | {err(fs)} |",
+                  flush=True)
     c, f, fn, sc, sf, sn, ec, ef, between = dam(32, repeats, cpu)
-    print(f"| dam break, 32 per column | {c:.2f} ({sc}) | {f:.2f} ({sf}) / {fn:.2f} ({sn}) | "
+    print(f"| dam break, 32 per column, Courant {COURANT_DAM} | {c:.2f} ({sc}) | {f:.2f} ({sf}) / {fn:.2f} ({sn}) | "
           f"{c / fn:.2f} | front vs Martin & Moyce {100 * ec:.1f} %; vs interFoam {100 * between:.1f} % | "
           f"front vs Martin & Moyce {100 * ef:.1f} % |", flush=True)
 
