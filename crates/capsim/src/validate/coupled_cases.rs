@@ -366,8 +366,8 @@ pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
     let _ = writeln!(
         s,
         "### `towed-capsule`: the capsule towed through the half-filled tube, water/air\n\n\
-         The baseline's capsule and tube (pool {:.1} mm deep, 1060/1.25 kg/m^3, 0.3 Pa s and 1.8e-5 Pa s, \
-         sigma 72.75 mN/m, half domain 80 mm long, implicit viscosity) in the capsule's frame: the tube \
+         The baseline's capsule and tube (pool {:.1} mm deep, {}/{} kg/m^3, {} Pa s and {:.1e} Pa s, \
+         sigma {:.2} mN/m, half domain 80 mm long, implicit viscosity) in the capsule's frame: the tube \
          wall slides at -U, the pool enters and leaves the ends at -U, U = {:.1} mm/s, reached over the \
          first coupling interval of 0.5 ms (`coupling::towed`). The capsule first rests while the menisci \
          on the tube and the capsule form from the flat start (a real capillary flow, so the air moves \
@@ -380,6 +380,11 @@ pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
          liquid c > 1 - 1e-3, the interface between.\n\n\
          | cell [mm] | rest [s] | cells | steps | volume error | exchanged at the ends | air over the tow / U | interface / U | liquid / U | fastest air at rest / U | time |\n|---|---|---|---|---|---|---|---|---|---|---|",
         1e3 * p.depth,
+        p.liquid.rho,
+        p.gas.rho,
+        p.liquid.mu,
+        p.gas.mu,
+        1e3 * p.sigma,
         1e3 * U
     );
     let runs: &[(f64, f64, f64)] = if quick {
