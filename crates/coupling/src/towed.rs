@@ -81,6 +81,7 @@ pub fn fastest_by_phase(s: &Solver, t: f64) -> PhaseSpeeds {
     };
     let g = s.grid;
     let open = s.embedded.as_ref().map(|e| &e.fractions.cell);
+    let vel = flow::vtk::cell_velocity(s);
     for k in 0..g.nz {
         for j in 0..g.ny {
             for i in 0..g.nx {
@@ -89,14 +90,7 @@ pub fn fastest_by_phase(s: &Solver, t: f64) -> PhaseSpeeds {
                 if o <= 0.0 {
                     continue;
                 }
-                let u = 0.5 * (s.vel.x[g.fx(i, j, k)] + s.vel.x[g.fx(i + 1, j, k)]);
-                let v = 0.5 * (s.vel.y[g.fy(i, j, k)] + s.vel.y[g.fy(i, j + 1, k)]);
-                let w = if g.is_2d() {
-                    0.0
-                } else {
-                    0.5 * (s.vel.z[g.fz(i, j, k)] + s.vel.z[g.fz(i, j, k + 1)])
-                };
-                let speed = (u * u + v * v + w * w).sqrt();
+                let speed = vel[id].iter().map(|u| u * u).sum::<f64>().sqrt();
                 let c = tp.vof.c[id];
                 let slot = if c < PHASE_TOL {
                     &mut out.air
@@ -123,16 +117,8 @@ pub fn fastest_by_phase(s: &Solver, t: f64) -> PhaseSpeeds {
 /// What [`towed_capsule`] measured.
 #[derive(Debug, Clone, Copy)]
 pub struct Tow {
-    /// Cell size \[m\].
-    pub cell: f64,
     /// Cells in the grid.
     pub cells: usize,
-    /// Tow speed U \[m/s\].
-    pub speed: f64,
-    /// Rest before the tow \[s\].
-    pub settle: f64,
-    /// Length of the tow \[s\].
-    pub duration: f64,
     /// The fastest cells over the rest (sampled after every coupling interval).
     pub at_rest: PhaseSpeeds,
     /// The fastest cells over the tow (likewise).
@@ -172,7 +158,7 @@ pub fn towed_capsule(
     let (v0, in0) = volume(&f);
     let t_end = settle + duration;
     let (mut t0, mut at_rest, mut towing) = (0.0, PhaseSpeeds::default(), PhaseSpeeds::default());
-    let (mut towing_face, mut volume_error) = (0.0f64, 0.0f64);
+    let (mut towing_face, mut volume_error, mut inflow) = (0.0f64, 0.0f64, in0);
     while t0 < t_end - 1e-12 {
         let t1 = (t0 + s.coupling_interval).min(t_end);
         let resting = t1 <= settle + 1e-12;
@@ -192,20 +178,16 @@ pub fn towed_capsule(
             towing = towing.max(seen);
             towing_face = towing_face.max(f.solver().max_face_speed());
         }
-        let (v, inflow) = volume(&f);
+        let v;
+        (v, inflow) = volume(&f);
         if v0 > 0.0 {
             volume_error = volume_error.max(((v - v0) - (inflow - in0)).abs() / v0);
         }
         each(t1, &f);
         t0 = t1;
     }
-    let (_, inflow) = volume(&f);
     Ok(Tow {
-        cell: s.cell,
         cells: f.cells(),
-        speed,
-        settle,
-        duration,
         at_rest,
         towing,
         towing_face,

@@ -431,7 +431,8 @@ pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
             t.elapsed().as_secs_f64()
         );
         // the other rows show what the rest and the grid change; they are not judged
-        if quick || (cell == 1e-3 && settle > 0.0) {
+        let judged_full = !quick && cell == 1e-3 && settle > 0.0;
+        if quick || judged_full {
             s.check(
                 "towed-capsule",
                 format!(
@@ -443,7 +444,7 @@ pub(super) fn towed_capsule_section(s: &mut Report, quick: bool) -> Result<()> {
                 true,
             );
         }
-        if !quick && cell == 1e-3 && settle > 0.0 {
+        if judged_full {
             s.check(
                 "towed-capsule",
                 format!(
