@@ -11,8 +11,11 @@ the repeats. Time steps, the same limits for both codes (the step counts are pri
   runs twice, with its explicit viscosity (whose stability limit is tighter than the
   capillary one at h = 1/80, so it takes more steps) and with its implicit viscosity
   (`IMPLICIT=1`: capillary-limited, as interFoam is, whose viscous term is implicit);
+  each with Heun's two-stage step (the default) and with the one-stage step
+  (`SCHEME=euler`, `flow::TimeScheme::Euler`: one projection per step; interFoam's
+  PIMPLE here is one outer loop with three pressure correctors, `dambreak.numerics`);
 - the dam break: Courant 0.2, capsim's limit there (`flow::cases::dam_break`, which also caps
-  its step at h / (4 sqrt(2 g a))), for
+  its step at h / (4 sqrt(2 g a))), Heun's and the one-stage step, for
   interFoam too (maxCo = maxAlphaCo = 0.2, `dambreak.py`'s default). interFoam's Courant
   number sums a cell's face fluxes, capsim's is the fastest face's, so at the same
   number interFoam's step is the shorter where the flow is oblique.
@@ -72,16 +75,28 @@ def capsim_bubble(out):
             "y_c_end": float(m.group(4))}
 
 
+# capsim's variants: (name, environment of the example)
+BUBBLE_VARIANTS = (
+    ("explicit viscosity, Heun", {}),
+    ("implicit viscosity, Heun", {"IMPLICIT": "1"}),
+    ("explicit viscosity, one stage", {"SCHEME": "euler"}),
+    ("implicit viscosity, one stage", {"IMPLICIT": "1", "SCHEME": "euler"}),
+)
+DAM_VARIANTS = (("Heun", {}), ("one stage", {"SCHEME": "euler"}))
+
+
 def bubble(n, repeats, cpu):
-    """Medians of capsim explicit, capsim implicit, interFoam with writes and without,
-    then the three runs' figures."""
-    caps, caps_imp, foams, foams_nowrite = [], [], [], []
-    cap_out = imp_out = foam_rows = foam_steps = None
+    """Per capsim variant the median CPU and the last run's figures; interFoam's medians
+    with writes and without, and its figures."""
+    caps = {name: [] for name, _ in BUBBLE_VARIANTS}
+    figs = {}
+    foams, foams_nowrite = [], []
+    foam_rows = foam_steps = None
     for _ in range(repeats):
-        t, cap_out = run_capsim(["bubble", str(n)], cpu)
-        caps.append(t)
-        t, imp_out = run_capsim(["bubble", str(n)], cpu, {"IMPLICIT": "1"})
-        caps_imp.append(t)
+        for name, env in BUBBLE_VARIANTS:
+            t, out = run_capsim(["bubble", str(n)], cpu, env)
+            caps[name].append(t)
+            figs[name] = capsim_bubble(out)
         d = f"/tmp/capsim-sbs-hysing-{n}"
         hysing.WRITES = 120
         foam_rows, foam_steps = hysing.run(n, d, 1.0, pin=cpu)
@@ -91,8 +106,8 @@ def bubble(n, repeats, cpu):
         foams_nowrite.append(foam_cpu(d + "-nowrite"))
     fs = hysing.summary(foam_rows)
     fs["steps"] = foam_steps
-    return (statistics.median(caps), statistics.median(caps_imp), statistics.median(foams),
-            statistics.median(foams_nowrite), capsim_bubble(cap_out), capsim_bubble(imp_out), fs)
+    cap = {name: (statistics.median(caps[name]), figs[name]) for name, _ in BUBBLE_VARIANTS}
+    return cap, statistics.median(foams), statistics.median(foams_nowrite), fs
 
 
 def front_error(rows):
@@ -114,25 +129,30 @@ def interp(rows, t):
 
 
 def dam(n, repeats, cpu):
-    caps, foams, foams_nowrite = [], [], []
-    cap_rows = foam_rows = None
-    steps_c = steps_f = 0
+    """Per capsim variant (median CPU, steps, front rows); interFoam's medians with
+    writes and without, its steps and front rows."""
+    caps = {name: [] for name, _ in DAM_VARIANTS}
+    rows, steps = {}, {}
+    foams, foams_nowrite = [], []
+    foam_rows = None
+    steps_f = steps_nw = 0
     for _ in range(repeats):
-        t, out = run_capsim(["dambreak", str(n)], cpu, {"FRONT_CSV": "1"})
-        caps.append(t)
-        steps_c = int(re.search(r"pressure solves: (\d+)", out).group(1))
-        lines = out.split("T,Z\n", 1)[1].split()
-        cap_rows = [tuple(map(float, x.split(","))) for x in lines]
+        for name, env in DAM_VARIANTS:
+            t, out = run_capsim(["dambreak", str(n)], cpu, dict(env, FRONT_CSV="1"))
+            caps[name].append(t)
+            steps[name] = int(re.search(r"pressure solves: (\d+)", out).group(1))
+            lines = out.split("T,Z\n", 1)[1].split()
+            rows[name] = [tuple(map(float, x.split(","))) for x in lines]
         d = f"/tmp/capsim-sbs-dambreak-{n}"
         foam_rows, steps_f = dambreak.run(n, d, courant=COURANT_DAM, pin=cpu)
         foams.append(foam_cpu(d))
         _, steps_nw = dambreak.run(n, d + "-nowrite", courant=COURANT_DAM, pin=cpu,
                                    writes=False)
         foams_nowrite.append(foam_cpu(d + "-nowrite"))
-    between = max(abs(interp(cap_rows, t) / z - 1.0) for t, z in foam_rows if t > 0)
-    return (statistics.median(caps), statistics.median(foams),
-            statistics.median(foams_nowrite), steps_c, steps_f, steps_nw,
-            front_error(cap_rows), front_error(foam_rows), between)
+    cap = {name: (statistics.median(caps[name]), steps[name], rows[name])
+           for name, _ in DAM_VARIANTS}
+    return (cap, statistics.median(foams), statistics.median(foams_nowrite), steps_f,
+            steps_nw, foam_rows)
 
 
 def pct(x, ref):
@@ -146,17 +166,20 @@ def main():
           f"capsim / interFoam (no writes) | capsim errors | interFoam errors |")
     print("|---|---|---|---|---|---|")
     for n in (40, 80):
-        c, ci, f, fn, cs, ci_s, fs = bubble(n, repeats, cpu)
+        cap, f, fn, fs = bubble(n, repeats, cpu)
         err = lambda s: ", ".join(f"{k} {pct(s[k], TP2D[k])}" for k in ("c_min", "v_max", "y_c_end"))
-        for name, cpu_s, figs in (("explicit", c, cs), ("implicit", ci, ci_s)):
-            print(f"| Hysing 1, h = 1/{n}, capsim {name} viscosity | {cpu_s:.2f} ({figs['steps']}) | "
+        for name, (cpu_s, figs) in cap.items():
+            print(f"| Hysing 1, h = 1/{n}, capsim {name} | {cpu_s:.2f} ({figs['steps']}) | "
                   f"{f:.2f} / {fn:.2f} ({fs['steps']}) | {cpu_s / fn:.2f} | {err(figs)} | {err(fs)} |",
                   flush=True)
-    c, f, fn, sc, sf, sn, ec, ef, between = dam(32, repeats, cpu)
-    print(f"| dam break, 32 per column, Courant {COURANT_DAM} | {c:.2f} ({sc}) | {f:.2f} ({sf}) / {fn:.2f} ({sn}) | "
-          f"{c / fn:.2f} | front vs Martin & Moyce {100 * ec:.1f} %; vs interFoam {100 * between:.1f} % | "
-          f"front vs Martin & Moyce {100 * ef:.1f} % |", flush=True)
-
+    cap, f, fn, sf, sn, foam_rows = dam(32, repeats, cpu)
+    ef = front_error(foam_rows)
+    for name, (c, sc, rows) in cap.items():
+        between = max(abs(interp(rows, t) / z - 1.0) for t, z in foam_rows if t > 0)
+        print(f"| dam break, 32 per column, Courant {COURANT_DAM}, capsim {name} | {c:.2f} ({sc}) | "
+              f"{f:.2f} ({sf}) / {fn:.2f} ({sn}) | {c / fn:.2f} | front vs Martin & Moyce "
+              f"{100 * front_error(rows):.1f} %; vs interFoam {100 * between:.1f} % | "
+              f"front vs Martin & Moyce {100 * ef:.1f} % |", flush=True)
 
 if __name__ == "__main__":
     main()

@@ -1,4 +1,4 @@
-//! Hysing test case 2 (density ratio 1000): `cargo run --release -p flow --example bubble2 N [T_END] [implicit]` (env CFL, DT_MAX: the largest step)
+//! Hysing test case 2 (density ratio 1000): `cargo run --release -p flow --example bubble2 N [T_END] [implicit]` (env CFL, DT_MAX: the largest step; SCHEME=euler: the one-stage time step)
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let n: usize = a.get(1).and_then(|s| s.parse().ok()).unwrap_or(40);
@@ -18,6 +18,9 @@ fn main() {
         dt_max,
         poisson_tol: 1e-9,
         cfl,
+        scheme: std::env::var("SCHEME")
+            .map_or(Ok(flow::TimeScheme::Heun), |s| s.parse())
+            .unwrap(),
         ..Default::default()
     };
     let r = flow::cases::rising_bubble::rising_bubble_controlled(

@@ -1,5 +1,6 @@
 //! Dam break against Martin & Moyce: `cargo run --release -p flow --example dambreak N SHIFT [sym|galerkin]`
-//! (env FRONT_CSV=1: print the whole front history as T,Z instead).
+//! (env FRONT_CSV=1: print the whole front history as T,Z instead; SCHEME=euler: the
+//! one-stage time step).
 fn main() {
     let n: usize = std::env::args()
         .nth(1)
@@ -12,7 +13,10 @@ fn main() {
     let t = std::time::Instant::now();
     let sym = std::env::args().nth(3).is_some_and(|s| s == "sym");
     let galerkin = std::env::args().nth(3).is_some_and(|s| s == "galerkin");
-    let d = flow::cases::dam_break_with(n, shift, sym || galerkin, galerkin).unwrap();
+    let scheme: flow::TimeScheme = std::env::var("SCHEME")
+        .map_or(Ok(flow::TimeScheme::Heun), |s| s.parse())
+        .unwrap();
+    let d = flow::cases::dam_break_with(n, shift, sym || galerkin, galerkin, scheme).unwrap();
     println!(
         "n={n} shift={shift} max rel err={:.3} volume drift={:.1e} wall={:.1}s",
         d.max_rel_error,

@@ -31,4 +31,4 @@ pub use grid::bc::Bc;
 pub use grid::{Axis, FaceFields, Grid};
 pub use ns::builder::{PressureCycle, SolverBuilder};
 pub use ns::coupling::BodyId;
-pub use ns::{Advection, FlowError, Fluid, SolveCounts, Solver, StepControl};
+pub use ns::{Advection, FlowError, Fluid, SolveCounts, Solver, StepControl, TimeScheme};

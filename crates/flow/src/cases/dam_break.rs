@@ -5,7 +5,7 @@
 use super::{interp, Profile};
 use crate::grid::bc::Bc;
 use crate::grid::Grid;
-use crate::ns::{FlowError, Fluid, Solver};
+use crate::ns::{FlowError, Fluid, Solver, TimeScheme};
 
 /// Martin & Moyce (1952): (T, Z) of the surge front, T = t sqrt(2 g / a), Z = x / a.
 pub fn martin_moyce() -> Profile {
@@ -76,16 +76,17 @@ pub struct DamBreak {
 /// 1e-3 Pa s; air 1.2 kg/m^3, 1.8e-5 Pa s; no surface tension. The front Z is the
 /// leading edge of the liquid in the bottom row of cells, over a.
 pub fn dam_break(cells_per_a: usize, t_shift: f64) -> Result<DamBreak, FlowError> {
-    dam_break_with(cells_per_a, t_shift, true, false)
+    dam_break_with(cells_per_a, t_shift, true, false, TimeScheme::Heun)
 }
 
 /// As [`dam_break`], choosing the symmetric V-cycle and Galerkin coarse levels for
-/// the pressure.
+/// the pressure, and the time scheme.
 pub fn dam_break_with(
     cells_per_a: usize,
     t_shift: f64,
     symmetric: bool,
     galerkin: bool,
+    scheme: TimeScheme,
 ) -> Result<DamBreak, FlowError> {
     let a = 0.05715;
     let g0 = 9.81;
@@ -119,6 +120,7 @@ pub fn dam_break_with(
     s.control.symmetric_multigrid = symmetric;
     s.control.galerkin_multigrid = galerkin;
     s.control.poisson_tol = 1e-9;
+    s.control.scheme = scheme;
     let tscale = (2.0 * g0 / a).sqrt();
     let t_end = 2.6 / tscale;
     let vol0 = s.two_phase.as_ref().unwrap().vof.volume();
@@ -182,8 +184,8 @@ mod tests {
         // Galerkin coarse levels rebuilt every 10 solves (the fine level is always
         // current): the pressure is solved to the same tolerance, so the front may
         // differ only at the solver tolerance, and the solves need fewer iterations.
-        let a = dam_break_with(8, 0.0, true, false).unwrap();
-        let b = dam_break_with(8, 0.0, true, true).unwrap();
+        let a = dam_break_with(8, 0.0, true, false, TimeScheme::Heun).unwrap();
+        let b = dam_break_with(8, 0.0, true, true, TimeScheme::Heun).unwrap();
         assert_eq!(a.front.len(), b.front.len());
         let worst = a
             .front
@@ -225,8 +227,8 @@ mod tests {
         // potential, 2.1 % then: read at the interface, capsim's late front moved
         // towards the experiment, +0.8 % at T = 2.5 against interFoam's +2.2 %, and
         // so 1 point away from interFoam.)
-        let d = dam_break(16, 0.0).unwrap();
         let of = interfoam_dam_break(16).unwrap();
+        let d = dam_break(16, 0.0).unwrap();
         let (diff, at) = largest_relative_difference(&d.front, &of, 0.0, 2.5);
         assert!(
             diff < 0.06,
@@ -237,5 +239,16 @@ mod tests {
             late < 0.035,
             "front differs from interFoam by {late} at T = {at}"
         );
+        // The one-stage step (`TimeScheme::Euler`, half the work) meets the validation
+        // target (6 % from interFoam up to T = 2.5) and keeps the volume; its late front,
+        // first order in time, trails Heun's and misses the late bound above
+        // (docs/performance.md, session 27), which stays Heun's alone.
+        let e = dam_break_with(16, 0.0, true, false, TimeScheme::Euler).unwrap();
+        let (diff, at) = largest_relative_difference(&e.front, &of, 0.0, 2.5);
+        assert!(
+            diff < 0.06,
+            "one stage: front differs from interFoam by {diff} at T = {at}"
+        );
+        assert!(e.volume_drift.abs() < 1e-10, "{}", e.volume_drift);
     }
 }

@@ -330,6 +330,7 @@ pub const SECOND_MAXIMUM_AFTER: f64 = 1.3;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ns::TimeScheme;
 
     #[test]
     fn case_2_explicit_viscosity_has_no_velocity_spikes() {
@@ -396,13 +397,29 @@ mod tests {
 
     /// The coarsest grid of the Hysing sequence (h = 1/20, ~1 s): the rise velocity
     /// and the final height are already within 2 % and 1 % of TP2D, the liquid
-    /// volume is conserved.
+    /// volume is conserved; with Heun's step and with the one-stage step.
     #[test]
     fn rising_bubble_coarse_grid_near_reference() {
-        let r = rising_bubble(20, 3.0).unwrap();
-        assert!((r.v_max.0 / 0.2417 - 1.0).abs() < 0.02, "{:?}", r.v_max);
-        assert!((r.y_c_end / 1.0813 - 1.0).abs() < 0.01, "{}", r.y_c_end);
-        assert!((r.v_max.1 - 0.9213).abs() < 0.05, "{:?}", r.v_max);
-        assert!(r.volume_drift.abs() < 1e-10, "{}", r.volume_drift);
+        for scheme in [TimeScheme::Heun, TimeScheme::Euler] {
+            let control = StepControl {
+                poisson_tol: 1e-9,
+                scheme,
+                ..StepControl::default()
+            };
+            let r = rising_bubble_controlled(HysingCase::One, 20, 3.0, control).unwrap();
+            let v = r.v_max;
+            assert!((v.0 / 0.2417 - 1.0).abs() < 0.02, "{scheme:?}: {v:?}");
+            assert!(
+                (r.y_c_end / 1.0813 - 1.0).abs() < 0.01,
+                "{scheme:?}: {}",
+                r.y_c_end
+            );
+            assert!((v.1 - 0.9213).abs() < 0.05, "{scheme:?}: {v:?}");
+            assert!(
+                r.volume_drift.abs() < 1e-10,
+                "{scheme:?}: {}",
+                r.volume_drift
+            );
+        }
     }
 }

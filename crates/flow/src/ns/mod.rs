@@ -76,6 +76,37 @@ pub struct StepControl {
     /// Treat viscosity implicitly (backward Euler in each stage): removes the viscous
     /// step limit; first order in time for the viscous term.
     pub implicit_viscosity: bool,
+    /// Time integration of the two-phase step (single-phase runs always use Heun's).
+    pub scheme: TimeScheme,
+}
+
+/// How a two-phase step integrates mass and momentum in time
+/// (`ns/two_phase.rs`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeScheme {
+    /// Heun's (SSP-RK2): two right-hand sides, two projections, two multigrid
+    /// rebuilds per step; second order for advection and tension.
+    #[default]
+    Heun,
+    /// One stage: a forward-Euler update of mass and momentum, one projection and one
+    /// multigrid rebuild per step, about half the cost. Advection and the body force
+    /// are first order in time; the interface is then moved with the new velocity,
+    /// as in Heun's, so surface tension is integrated semi-implicitly (symplectic
+    /// Euler: stable up to the capillary limit).
+    Euler,
+}
+
+impl std::str::FromStr for TimeScheme {
+    type Err = String;
+
+    /// "heun" or "euler".
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "heun" => Ok(Self::Heun),
+            "euler" => Ok(Self::Euler),
+            _ => Err(format!("time scheme {s:?}: expected \"heun\" or \"euler\"")),
+        }
+    }
 }
 
 impl Default for StepControl {
@@ -89,6 +120,7 @@ impl Default for StepControl {
             symmetric_multigrid: false,
             galerkin_multigrid: false,
             galerkin_rebuild_every: 10,
+            scheme: TimeScheme::Heun,
         }
     }
 }

@@ -116,6 +116,19 @@ fn regular_sum<const W: usize>(
 impl StressMatrix {
     /// out = rho_f q - dt div tau(q) on the unknown faces, 0 elsewhere.
     pub(super) fn product(&self, rho: &[f64], dt: f64, q: &[f64], out: &mut [f64]) {
+        self.product_with(Some(rho), dt, q, out);
+    }
+
+    /// out = 0 - dt div tau(q) on the unknown faces, 0 elsewhere: with sides and
+    /// bodies at rest the bits of [`Solver::apply_stress`] without `rho` (the same
+    /// terms folded in the same order, the ghosts' signs folded into the
+    /// coefficients exactly), read from the assembled rows instead of the stencils.
+    pub(super) fn stress_part(&self, dt: f64, q: &[f64], out: &mut [f64]) {
+        self.product_with(None, dt, q, out);
+    }
+
+    /// [`StressMatrix::product`] with rho_f q, or 0 without `rho`.
+    fn product_with(&self, rho: Option<&[f64]>, dt: f64, q: &[f64], out: &mut [f64]) {
         let (width, cols, coefs) = (self.width, &self.cols, &self.coefs);
         let three = self.dims == 3;
         let mut rest: &mut [f64] = out;
@@ -148,7 +161,7 @@ impl StressMatrix {
                             .zip(&coefs[base..base + width])
                             .fold(0.0, |s, (&c, &k)| s + k * q[c as usize])
                     };
-                    *y = rho[row] * q[row] - dt * s;
+                    *y = rho.map_or(0.0, |r| r[row] * q[row]) - dt * s;
                 }
             });
         }
@@ -531,6 +544,63 @@ mod tests {
                     regular > rows / 10 && regular < rows,
                     "{regular} regular rows of {rows}"
                 );
+            }
+        }
+    }
+
+    /// With sides and bodies at rest the residual's stress part read from the
+    /// assembled rows ([`StressMatrix::stress_part`]) has the bits of the matrix-free
+    /// one ([`Solver::apply_stress`] with the real sides), on both grid kinds, with
+    /// and without a periodic axis, an embedded ball and a variable viscosity.
+    #[test]
+    fn the_stress_part_at_rest_has_the_matrix_free_bits() {
+        for g in [Grid::new_3d(10, 8, 6, 0.1), Grid::new_2d(12, 8, 0.1)] {
+            for periodic_x in [false, true] {
+                let Problem {
+                    mut s,
+                    mus,
+                    hom,
+                    rho,
+                    q,
+                    ..
+                } = problem(g, periodic_x);
+                s.bc = hom;
+                for b in &mut s.embedded.as_mut().unwrap().bodies {
+                    b.velocity = [0.0; 3];
+                }
+                let mut plans: [Vec<(u32, u8)>; 3] = Default::default();
+                for (a, plan) in plans.iter_mut().enumerate().take(s.dims()) {
+                    let (extent, direct) = s.padding_layout(&s.bc, a);
+                    Padded::plan(
+                        extent,
+                        g.is_2d(),
+                        direct,
+                        |x| s.vel_source(&s.bc, a, x),
+                        plan,
+                    );
+                }
+                let dt = 1e-3;
+                let (mut pv, mut want) = (Default::default(), FaceFields::default());
+                let sides = s.bc;
+                s.apply_stress(
+                    &q, &sides, false, &rho, &mus, &plans, dt, &mut pv, &mut want,
+                );
+                let lens = [q.x.len(), q.y.len(), q.z.len()];
+                let mut m = StressMatrix::default();
+                s.assemble_stress(&mus, &hom, lens, &mut m);
+                let flat: Vec<f64> = q.values().collect();
+                let mut got = vec![f64::NAN; flat.len()];
+                m.stress_part(dt, &flat, &mut got);
+                let mut nonzero = 0;
+                for (row, (g, w)) in got.iter().zip(want.values()).enumerate() {
+                    assert_eq!(
+                        g.to_bits(),
+                        w.to_bits(),
+                        "row {row}: rows {g}, stencils {w}"
+                    );
+                    nonzero += usize::from(w != 0.0);
+                }
+                assert!(nonzero > lens[0], "{nonzero} rows carry a stress");
             }
         }
     }

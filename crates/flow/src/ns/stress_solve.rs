@@ -192,15 +192,28 @@ impl Solver {
         }
         let mus = &*mus;
         let plans = &*plans;
-        // r = rho w - A(w) = dt S(w) with the real boundary conditions
-        self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, pv, res);
         // (the passes below in parallel blocks; only the norm's sums stay serial,
         // their order fixing the tolerance's bits)
         let flat = |out: &mut Vec<f64>, f: &FaceFields| {
             out.resize(f.x.len() + f.y.len() + f.z.len(), 0.0);
             f.copy_to_flat(out);
         };
-        flat(r, res);
+        // r = rho w - A(w) = dt S(w) with the real boundary conditions; where they are
+        // the homogeneous ones (sides and bodies at rest) the assembled rows give its
+        // bits without the stencils (x is only scratch until the solve)
+        let at_rest = self.bc == hom
+            && self
+                .embedded
+                .as_ref()
+                .is_none_or(|e| e.bodies.iter().all(|b| b.velocity == [0.0; 3]));
+        if at_rest {
+            flat(x, w);
+            r.resize(x.len(), 0.0);
+            matrix.stress_part(dt, x, r);
+        } else {
+            self.apply_stress(w, &self.bc, false, rho, mus, plans, dt, pv, res);
+            flat(r, res);
+        }
         r.par_iter_mut().for_each(|v| *v = -*v);
         flat(rho_flat, rho);
         // Jacobi on the operator's own diagonal, rho_f - dt (div tau)_ff

@@ -18,7 +18,9 @@
 //!   rho*  = rho_0 + dt/2 (R_0 + R_1),          u*  = (m_0 + dt/2 (M_0 + M_1)) / rho*,
 //!
 //! and u^{n+1} = P\[u*\] with the projection P using the face densities rho_1 and rho*
-//! (incremental: the predictor carries -dt grad p^n / rho). A face's velocity is then
+//! (incremental: the predictor carries -dt grad p^n / rho). With
+//! [`crate::TimeScheme::Euler`] the step ends after the first stage, u^{n+1} = u_1
+//! (one right-hand side, one projection, one multigrid rebuild). A face's velocity is then
 //! its momentum over the density that was transported with it, so a dense parcel does
 //! not pick up the gas's momentum at a density jump of 1000: this is what keeps a
 //! dam break stable and sharp without upwind damping.
@@ -424,6 +426,12 @@ impl Solver {
         if self.control.implicit_viscosity {
             self.implicit_stress(v1, rho1, &mat.pmu, dt, false)?;
             self.apply_normal_bc_to(v1);
+        }
+        if self.control.scheme == crate::ns::TimeScheme::Euler {
+            // one stage: u^{n+1} = P[(m_0 + dt M_0) / rho_1], the interface then moved
+            // with it (`Solver::step_on_workers`)
+            self.project(v1, dt)?;
+            return self.accept_in_place(v1, dt);
         }
         p_saved.clear();
         p_saved.extend_from_slice(&self.p);
