@@ -1,5 +1,6 @@
 //! Hysing test case 1: `cargo run --release -p flow --example bubble N [T_END]`
-//! (env IMPLICIT=1: implicit viscosity; SCHEME=euler: the one-stage time step)
+//! (env IMPLICIT=1: implicit viscosity; SCHEME=euler: the one-stage time step;
+//! POISSON_TOL: the pressure solve's relative tolerance, 1e-9 as in the validation)
 use flow::cases::rising_bubble::{rising_bubble_controlled, HysingCase};
 
 fn main() {
@@ -9,7 +10,10 @@ fn main() {
     let t = std::time::Instant::now();
     let control = flow::StepControl {
         implicit_viscosity: std::env::var("IMPLICIT").is_ok(),
-        poisson_tol: 1e-9,
+        poisson_tol: std::env::var("POISSON_TOL")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1e-9),
         scheme: std::env::var("SCHEME")
             .map_or(Ok(flow::TimeScheme::Heun), |s| s.parse())
             .unwrap(),

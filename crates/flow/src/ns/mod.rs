@@ -252,12 +252,26 @@ impl TwoPhase {
     /// Viscosity of a cell or face with liquid fraction c (clamped to \[0, 1\]): the
     /// volume-weighted mean c mu_l + (1 - c) mu_g. (Where shear stress crosses the
     /// interface, at the edges of the stress operator, the cells' viscosities are
-    /// combined harmonically instead: [`edge_viscosity`].)
+    /// combined harmonically instead: [`edge_viscosity`].) Within [`PURE`] of 0 or 1
+    /// the phase's own: the transport leaves round-off in the fractions of cells far
+    /// from the interface, and a viscosity that changes in its last bits there made
+    /// the implicit solve re-assemble those rows at every step.
     pub fn viscosity(&self, c: f64) -> f64 {
         let c = c.clamp(0.0, 1.0);
+        if c >= 1.0 - PURE {
+            return self.liquid.mu;
+        }
+        if c <= PURE {
+            return self.gas.mu;
+        }
         c * self.liquid.mu + (1.0 - c) * self.gas.mu
     }
 }
+
+/// How close to 0 or 1 a liquid fraction is taken as a pure phase's for its
+/// viscosity ([`TwoPhase::viscosity`]): far above the transport's round-off (1e-15),
+/// far below any fraction that means liquid.
+pub const PURE: f64 = 1e-12;
 
 /// Viscosity on an edge of the stress operator from the four cells around it: their
 /// harmonic mean 4 / sum(1 / mu_i), exact for a layered shear flow across an
@@ -534,4 +548,43 @@ pub(crate) fn mixed_sides(periodic_x: bool, third: Bc, pool: f64) -> [Bc; 6] {
         };
     }
     bc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Fluid, TwoPhase, PURE};
+    use crate::interface::vof::Vof;
+
+    /// A fraction within `PURE` of 0 or 1 has its phase's viscosity to the bit (the
+    /// implicit solve keeps those rows), and beyond it the volume-weighted mean.
+    #[test]
+    fn a_fraction_at_round_off_from_pure_has_the_phases_viscosity() {
+        let tp = TwoPhase {
+            vof: Vof::new(
+                crate::Grid::new_2d(2, 2, 1.0),
+                [crate::Bc::Periodic; 6],
+                vec![0.0; 4],
+            ),
+            liquid: Fluid {
+                rho: 1000.0,
+                mu: 10.0,
+            },
+            gas: Fluid {
+                rho: 100.0,
+                mu: 1.0,
+            },
+            sigma: 0.0,
+        };
+        for c in [1.0, 1.0 - 1e-16, 1.0 - 0.5 * PURE, 1.0 + 1e-15] {
+            assert_eq!(tp.viscosity(c).to_bits(), 10.0f64.to_bits(), "{c}");
+        }
+        for c in [0.0, 1e-16, 0.5 * PURE, -1e-15] {
+            assert_eq!(tp.viscosity(c).to_bits(), 1.0f64.to_bits(), "{c}");
+        }
+        for c in [1e-9, 0.5, 1.0 - 1e-9] {
+            let mean = c * 10.0 + (1.0 - c) * 1.0;
+            assert_eq!(tp.viscosity(c), mean, "{c}");
+            assert!(tp.viscosity(c) != 1.0 && tp.viscosity(c) != 10.0);
+        }
+    }
 }
