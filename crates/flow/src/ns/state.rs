@@ -155,7 +155,71 @@ impl Solver {
 
 #[cfg(test)]
 mod tests {
+    use crate::bodies::{shapes::Shape, Body};
     use crate::cases::sloshing::SloshingSetup;
+    use crate::{Bc, Fluid, Grid, Solver};
+
+    /// A drop on an embedded disc with a 60 degree contact line (2-D, 24 cells, water
+    /// and air properties scaled to unit size): the wetting refresh's small-cell
+    /// exchange works at every step.
+    fn drop_on_a_disc() -> Solver {
+        let g = Grid::new_2d(24, 24, 1.0 / 24.0);
+        let wall = Bc::Wall { velocity: [0.0; 3] };
+        let mut s = Solver::new(
+            g,
+            [Bc::Symmetry, wall, wall, wall, Bc::Periodic, Bc::Periodic],
+            Fluid { rho: 1.0, mu: 0.05 },
+        );
+        s.control.implicit_viscosity = true;
+        let c = crate::interface::vof::Vof::fill(&g, 4, &|p| {
+            (p[0] * p[0] + (p[1] - 0.45).powi(2)).sqrt() < 0.25
+        });
+        s.set_two_phase(
+            c,
+            Fluid { rho: 1.0, mu: 0.05 },
+            Fluid { rho: 0.1, mu: 0.01 },
+        );
+        s.set_surface_tension(1.0);
+        s.set_embedded(
+            vec![Body {
+                shape: Shape::Sphere {
+                    centre: [0.0, 0.013, 0.0],
+                    radius: 0.4,
+                },
+                velocity: [0.0; 3],
+            }],
+            4,
+        );
+        s.set_body_contact_angle(0, 60.0).unwrap();
+        s
+    }
+
+    /// With a moving contact line on a body (the wetting refresh's ghosts, the small
+    /// cut cells' exchange, the band continued beyond the sides) a resumed run takes
+    /// the same bits.
+    #[test]
+    fn a_restored_drop_on_a_body_goes_on_with_the_same_bits() {
+        let mut a = drop_on_a_disc();
+        for _ in 0..4 {
+            a.step(1e-3).unwrap();
+        }
+        let saved = a.state();
+        for _ in 0..4 {
+            a.step(1e-3).unwrap();
+        }
+        let resume = |st: &super::FlowState| {
+            let mut b = drop_on_a_disc();
+            b.restore(st).unwrap();
+            for _ in 0..4 {
+                b.step(1e-3).unwrap();
+            }
+            b.state()
+        };
+        // (compared as printed: the band's far solid beyond the sides is NaN, which
+        // `==` never equals; f64's Debug form tells every other pair of bits apart)
+        let bits = |st: &super::FlowState| format!("{st:?}");
+        assert_eq!(bits(&a.state()), bits(&resume(&saved)));
+    }
 
     #[test]
     fn a_restored_solver_goes_on_with_the_same_bits() {
