@@ -441,7 +441,8 @@ impl Solver {
         }
     }
 
-    /// Advances one step of size dt (SSP-RK2, both stages projected). Called from
+    /// Advances one step of size dt (SSP-RK2, both stages projected; a two-phase run
+    /// with [`TimeScheme::Euler`] takes the first stage only). Called from
     /// outside rayon's pool it runs on a pool thread ([`crate::solve::par::on_workers`]).
     /// Consecutive steps should be of similar length: to reach a given time, take
     /// [`Solver::step_within`]'s equal steps rather than stable steps and a short
