@@ -116,7 +116,7 @@ fn regular_sum<const W: usize>(
 impl StressMatrix {
     /// out = rho_f q - dt div tau(q) on the unknown faces, 0 elsewhere.
     pub(super) fn product(&self, rho: &[f64], dt: f64, q: &[f64], out: &mut [f64]) {
-        self.product_with(Some(rho), dt, q, out);
+        self.product_with(|row| rho[row] * q[row], dt, q, out);
     }
 
     /// out = 0 - dt div tau(q) on the unknown faces, 0 elsewhere: with sides and
@@ -124,11 +124,12 @@ impl StressMatrix {
     /// terms folded in the same order, the ghosts' signs folded into the
     /// coefficients exactly), read from the assembled rows instead of the stencils.
     pub(super) fn stress_part(&self, dt: f64, q: &[f64], out: &mut [f64]) {
-        self.product_with(None, dt, q, out);
+        self.product_with(|_| 0.0, dt, q, out);
     }
 
-    /// [`StressMatrix::product`] with rho_f q, or 0 without `rho`.
-    fn product_with(&self, rho: Option<&[f64]>, dt: f64, q: &[f64], out: &mut [f64]) {
+    /// out = own(row) - dt div tau(q) on the unknown faces, 0 elsewhere (`own` a
+    /// closure, so that each caller's loop is compiled without a test per row).
+    fn product_with(&self, own: impl Fn(usize) -> f64 + Sync, dt: f64, q: &[f64], out: &mut [f64]) {
         let (width, cols, coefs) = (self.width, &self.cols, &self.coefs);
         let three = self.dims == 3;
         let mut rest: &mut [f64] = out;
@@ -161,7 +162,7 @@ impl StressMatrix {
                             .zip(&coefs[base..base + width])
                             .fold(0.0, |s, (&c, &k)| s + k * q[c as usize])
                     };
-                    *y = rho.map_or(0.0, |r| r[row] * q[row]) - dt * s;
+                    *y = own(row) - dt * s;
                 }
             });
         }
